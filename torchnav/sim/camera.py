@@ -1,0 +1,58 @@
+"""Pinhole camera of the agent (Habitat ObjectNav defaults: 0.88 m, HFOV 79 deg, no tilt).
+
+Pixel (u, v) has its centre at (u + 0.5, v + 0.5); the focal length in pixels is
+``f = (W / 2) / tan(hfov / 2)`` for both axes (square pixels). A pixel's ray leaves
+the camera at horizontal angle ``yaw - atan((u + 0.5 - W / 2) / f)`` and rises
+``(H / 2 - (v + 0.5)) / hypot(f, u + 0.5 - W / 2)`` metres per metre of horizontal
+travel. Depth is the distance along the optical axis (z-depth), as in Habitat.
+
+>>> cam = Camera(width=160, height=120)
+>>> round(cam.focal, 3)
+97.103
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import torch
+
+
+@dataclass(frozen=True)
+class Camera:
+    """Intrinsics and mounting of the RGB-D camera."""
+
+    width: int = 160
+    height: int = 120
+    hfov_deg: float = 79.0
+    mount_height: float = 0.88
+    min_depth: float = 0.5
+    max_depth: float = 5.0
+
+    def __post_init__(self) -> None:
+        if self.width < 2 or self.height < 2 or self.width % 2 or self.height % 2:
+            raise ValueError(
+                f"camera width={self.width}, height={self.height}: both must be even and >= 2"
+            )
+        if not 0.0 < self.hfov_deg < 180.0:
+            raise ValueError(f"camera hfov_deg={self.hfov_deg} must lie in (0, 180)")
+        if not 0.0 <= self.min_depth < self.max_depth:
+            raise ValueError(
+                f"camera min_depth={self.min_depth}, max_depth={self.max_depth}: "
+                "need 0 <= min < max"
+            )
+
+    @property
+    def focal(self) -> float:
+        return (self.width / 2) / math.tan(math.radians(self.hfov_deg) / 2)
+
+    def column_offsets(self, device=None, dtype=torch.float32) -> torch.Tensor:
+        """Return (W,) horizontal pixel offsets ``u + 0.5 - W/2`` (right positive)."""
+        return torch.arange(self.width, device=device, dtype=torch.float64).add(
+            0.5 - self.width / 2).to(dtype)
+
+    def row_offsets(self, device=None, dtype=torch.float32) -> torch.Tensor:
+        """Return (H,) vertical pixel offsets ``H/2 - (v + 0.5)`` (up positive)."""
+        return torch.arange(self.height, device=device, dtype=torch.float64).mul(-1).add(
+            self.height / 2 - 0.5).to(dtype)

@@ -1,0 +1,96 @@
+"""Where envs get their episodes: a frozen split in order, or SemExp-style sampling.
+
+SemExp's training rule: a random house of the split, a storey, a goal category present
+on it, and a start on that storey's navigable floor at least 1.5 m (geodesic) from the
+success region.
+
+>>> src = EpisodeSource("val_mini")
+>>> index, ep = src.next()
+>>> index, ep.episode_id == src.episodes[0].episode_id
+(0, True)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from torchnav.categories import CATEGORIES, GOAL_CATEGORIES
+from torchnav.sim.episodes import Episode, load_split
+from torchnav.sim.scene_store import SceneStore
+
+# Gibson-val-like goal mix (chair, couch, potted plant, bed, toilet, tv)
+GOAL_WEIGHTS = (0.30, 0.15, 0.15, 0.15, 0.15, 0.10)
+
+
+def sample_episode(store: SceneStore, scene_id: str, rng: np.random.Generator,
+                   episode_id: str, min_distance: float = 1.5, max_distance: float = np.inf,
+                   goal_weights=GOAL_WEIGHTS, storey: int | None = None) -> Episode | None:
+    """Return a random valid episode in a scene, or None if the scene has none."""
+    data = store.scene(scene_id)
+    grid, house = data.grid, data.house
+    storeys = [storey] if storey is not None else list(rng.permutation(house.num_storeys))
+    for s in storeys:
+        s = int(s)
+        present = [g for g, c in enumerate(GOAL_CATEGORIES) if c in house.categories_on_storey(s)]
+        w = np.array([goal_weights[g] for g in present], float)
+        for _ in range(len(present)):
+            if w.sum() <= 0:
+                break
+            g = int(rng.choice(present, p=w / w.sum()))
+            w[present.index(g)] = 0.0
+            field = store.goal_field(scene_id, g, s)[s]
+            floor_z = house.storeys[s][0]
+            ok = grid.navigable[s] & np.isfinite(field) & (field >= min_distance) & (
+                field <= max_distance) & (np.abs(grid.height[s] - floor_z) < 1e-3)
+            jj, ii = np.nonzero(ok)
+            if jj.size == 0:
+                continue
+            k = int(rng.integers(jj.size))
+            x = grid.origin[0] + (ii[k] + 0.5) * grid.resolution
+            y = grid.origin[1] + (jj[k] + 0.5) * grid.resolution
+            yaw = float(rng.uniform(-np.pi, np.pi))
+            return Episode(episode_id, scene_id, (round(float(x), 4), round(float(y), 4),
+                                                  float(floor_z)), yaw,
+                           CATEGORIES[GOAL_CATEGORIES[g]], s, float(field[jj[k], ii[k]]))
+    return None
+
+
+class EpisodeSource:
+    """Hands out episodes: a frozen split in order (cycling), or sampled on the fly.
+
+    ``sample=True`` (the default for ``train``) draws episodes with
+    :func:`sample_episode` from the split's scenes, seeded by ``seed``.
+    """
+
+    def __init__(self, split: str = "val_mini", store: SceneStore | None = None, seed: int = 0,
+                 sample: bool | None = None, episodes: list[Episode] | None = None):
+        self.store = store or SceneStore()
+        loaded = load_split(split) if episodes is None else None
+        self.split = split
+        self.episodes = tuple(episodes) if episodes is not None else loaded.episodes
+        self.scenes = sorted(loaded.scenes) if loaded else sorted({e.scene_id for e in
+                                                                    self.episodes})
+        self.sample = (split == "train") if sample is None else sample
+        if not self.sample and not self.episodes:
+            raise ValueError(f"split={split!r} has no episodes; use sample=True")
+        self.seed(seed)
+
+    def seed(self, seed: int) -> None:
+        """Restart the source deterministically."""
+        self.rng = np.random.default_rng(seed)
+        self.counter = 0
+
+    def __len__(self) -> int:
+        return len(self.episodes)
+
+    def next(self) -> tuple[int, Episode]:
+        """Return (index, episode): the split's next episode, or a fresh sample."""
+        i = self.counter
+        self.counter += 1
+        if not self.sample:
+            return i % len(self.episodes), self.episodes[i % len(self.episodes)]
+        while True:
+            sid = self.scenes[int(self.rng.integers(len(self.scenes)))]
+            ep = sample_episode(self.store, sid, self.rng, f"{self.split}-{i}")
+            if ep is not None:
+                return i, ep

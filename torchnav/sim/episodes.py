@@ -1,0 +1,172 @@
+"""ObjectNav episodes in Habitat's json.gz format, and splits shipped with torchnav.
+
+Habitat is y-up with the agent facing -z; torchnav is z-up with yaw 0 facing +x. A
+torchnav point (x, y, z) is Habitat's ``[x, z, -y]`` and a yaw is the rotation
+``theta = yaw - pi/2`` about Habitat's +y axis, stored as the quaternion
+``[0, sin(theta/2), 0, cos(theta/2)]`` (x, y, z, w order, as in Habitat's files).
+
+>>> ep = Episode("0", "tn1-s000003-f1-A", (1.0, 2.0, 0.0), 0.5, "chair", 0, 3.2)
+>>> back = Episode.from_habitat(ep.to_habitat())
+>>> round(back.start_yaw, 6), back.start_position
+(0.5, (1.0, 2.0, 0.0))
+"""
+
+from __future__ import annotations
+
+import gzip
+import json
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+from torchnav.categories import CATEGORIES, GOAL_CATEGORIES, goal_index
+
+SPLITS = ("train", "val", "val_mini", "multifloor_val")
+FORMAT_VERSION = 1
+
+
+def habitat_position(x: float, y: float, z: float) -> list[float]:
+    """Return the Habitat (y-up) coordinates of a torchnav point."""
+    return [x, z, -y]
+
+
+def habitat_rotation(yaw: float) -> list[float]:
+    """Return Habitat's [x, y, z, w] quaternion of a torchnav yaw."""
+    theta = yaw - math.pi / 2
+    return [0.0, math.sin(theta / 2), 0.0, math.cos(theta / 2)]
+
+
+def yaw_from_habitat(q: list[float]) -> float:
+    """Return the torchnav yaw in (-pi, pi] of a Habitat rotation about +y."""
+    qx, qy, qz, qw = q
+    if abs(qx) > 1e-6 or abs(qz) > 1e-6:
+        raise ValueError(f"start_rotation={q} is not a rotation about the vertical axis")
+    yaw = 2 * math.atan2(qy, qw) + math.pi / 2
+    return math.atan2(math.sin(yaw), math.cos(yaw))
+
+
+@dataclass(frozen=True)
+class Episode:
+    """One ObjectNav episode in torchnav's frame (position x, y, floor height z)."""
+
+    episode_id: str
+    scene_id: str
+    start_position: tuple[float, float, float]
+    start_yaw: float
+    object_category: str
+    floor_id: int
+    geodesic_distance: float
+
+    @property
+    def goal(self) -> int:
+        """Goal index 0..5 (into categories.GOAL_CATEGORIES)."""
+        return goal_index(self.object_category)
+
+    def to_habitat(self) -> dict:
+        x, y, z = self.start_position
+        return {
+            "episode_id": self.episode_id,
+            "scene_id": self.scene_id,
+            "start_position": habitat_position(x, y, z),
+            "start_rotation": habitat_rotation(self.start_yaw),
+            "object_category": self.object_category,
+            "floor_id": self.floor_id,
+            "info": {"geodesic_distance": self.geodesic_distance},
+            "goals": [],
+        }
+
+    @classmethod
+    def from_habitat(cls, d: dict, where: str = "episode") -> Episode:
+        """Parse one Habitat episode dict; errors name the bad field."""
+        required = ("episode_id", "scene_id", "start_position", "start_rotation",
+                    "object_category", "floor_id", "info")
+        for key in required:
+            if key not in d:
+                raise ValueError(f"{where}: missing field {key!r} (required: {list(required)})")
+        pos = d["start_position"]
+        if not (isinstance(pos, list) and len(pos) == 3 and all(
+                isinstance(v, (int, float)) and math.isfinite(v) for v in pos)):
+            raise ValueError(f"{where}: start_position={pos!r} must be 3 finite numbers")
+        rot = d["start_rotation"]
+        if not (isinstance(rot, list) and len(rot) == 4 and all(
+                isinstance(v, (int, float)) and math.isfinite(v) for v in rot)):
+            raise ValueError(f"{where}: start_rotation={rot!r} must be 4 finite numbers")
+        goals = [CATEGORIES[i] for i in GOAL_CATEGORIES]
+        if d["object_category"] not in goals:
+            raise ValueError(f"{where}: object_category={d['object_category']!r}; "
+                             f"allowed: {goals}")
+        geo = d["info"].get("geodesic_distance") if isinstance(d["info"], dict) else None
+        if not isinstance(geo, (int, float)) or not math.isfinite(geo) or geo < 0:
+            raise ValueError(f"{where}: info.geodesic_distance={geo!r} must be a finite "
+                             "non-negative number")
+        if not isinstance(d["floor_id"], int) or d["floor_id"] < 0:
+            raise ValueError(f"{where}: floor_id={d['floor_id']!r} must be an integer >= 0")
+        hx, hy, hz = (float(v) for v in pos)
+        return cls(str(d["episode_id"]), str(d["scene_id"]), (hx, -hz, hy),
+                   yaw_from_habitat([float(v) for v in rot]), d["object_category"],
+                   d["floor_id"], float(geo))
+
+
+@dataclass(frozen=True)
+class SplitFile:
+    """A loaded split: its episodes and the scenes (id -> fingerprint) it uses."""
+
+    name: str
+    episodes: tuple[Episode, ...]
+    scenes: dict[str, str]
+    success_rule: str
+
+
+def write_split(path: Path, name: str, episodes: list[Episode], scenes: dict[str, str],
+                success_rule: str = "semexp") -> None:
+    """Write a split as Habitat-style json.gz (atomically)."""
+    doc = {
+        "episodes": [e.to_habitat() for e in episodes],
+        "category_to_task_category_id": {CATEGORIES[i]: k for k, i in enumerate(GOAL_CATEGORIES)},
+        "torchnav": {"format_version": FORMAT_VERSION, "split": name, "scenes": scenes,
+                     "success_rule": success_rule},
+    }
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    with gzip.GzipFile(tmp, "wb", mtime=0) as f:
+        f.write(json.dumps(doc, indent=None, sort_keys=True).encode())
+    tmp.replace(path)
+
+
+def read_split(path: Path | str) -> SplitFile:
+    """Read a json.gz episode file; a malformed file raises ValueError naming the field."""
+    path = Path(path)
+    try:
+        with gzip.open(path, "rb") as f:
+            doc = json.loads(f.read())
+    except (OSError, json.JSONDecodeError, EOFError) as e:
+        raise ValueError(f"episode file {path}: not a valid json.gz file ({e})") from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("episodes"), list):
+        raise ValueError(f"episode file {path}: missing list field 'episodes'")
+    meta = doc.get("torchnav", {})
+    if not isinstance(meta, dict) or not isinstance(meta.get("scenes", {}), dict):
+        raise ValueError(f"episode file {path}: field 'torchnav.scenes' must be an object")
+    eps = tuple(Episode.from_habitat(e, f"{path.name}: episodes[{i}]")
+                for i, e in enumerate(doc["episodes"]))
+    scenes = dict(meta.get("scenes", {}))
+    for e in eps:
+        scenes.setdefault(e.scene_id, "")
+    return SplitFile(str(meta.get("split", path.stem)), eps, scenes,
+                     str(meta.get("success_rule", "semexp")))
+
+
+def split_path(name: str) -> Path:
+    """Return the path of a split shipped with torchnav."""
+    if name not in SPLITS:
+        raise ValueError(f"split={name!r} is unknown; allowed: {list(SPLITS)}")
+    return Path(str(resources.files("torchnav") / "data" / "splits" / name / f"{name}.json.gz"))
+
+
+def load_split(name: str) -> SplitFile:
+    """Load a split shipped with torchnav (``train``, ``val``, ``val_mini``, ...)."""
+    path = split_path(name)
+    if not path.exists():
+        raise FileNotFoundError(f"split={name!r}: {path} is missing; run "
+                                "`python recipes/make_splits.py` to generate the splits")
+    return read_split(path)
