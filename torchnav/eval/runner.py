@@ -95,7 +95,7 @@ def run_episodes(env, policy: Callable[[TensorDictBase], TensorDictBase], num_ep
                                      dist[i, : t + 1].cpu().clone(),
                                      path[i, : t + 1].cpu().clone()))
             bar.update(1)
-        reset_td = nxt.select().set("_reset", done[:, None].clone())
+        reset_td = nxt.clone().set("_reset", done[:, None].clone())
         fresh = env.reset(reset_td)
         td = fresh
         record_start(fresh, done)

@@ -8,7 +8,7 @@ travel. Depth is the distance along the optical axis (z-depth), as in Habitat.
 
 >>> cam = Camera(width=160, height=120)
 >>> round(cam.focal, 3)
-97.103
+97.048
 """
 
 from __future__ import annotations

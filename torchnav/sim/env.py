@@ -5,8 +5,9 @@ Actions (Habitat ObjectNav): 0 stop, 1 forward 0.25 m, 2 turn left 30 deg, 3 tur
 four points along the segment; a blocked move leaves the agent in place (or, with
 ``sliding=True``, moves it along whichever axis is free). The agent's height follows
 the floor and the stair steps under it. An episode ends when stop is called or after
-``max_steps`` actions; each env is reset on its own and takes the next episode of its
-:class:`EpisodeSource`.
+``max_steps`` actions; a finished env ignores further actions and keeps reporting its
+final state until it is reset. Each env is reset on its own and takes the next
+episode of its :class:`EpisodeSource`.
 
 >>> env = ObjectNavEnv("val_mini", num_envs=2)
 >>> td = env.reset()
@@ -76,6 +77,7 @@ class ObjectNavEnv(EnvBase):
         self.steps = torch.zeros(n, **i64)
         self.path = torch.zeros(n, **f32)
         self.episode_index = torch.zeros(n, **i64)
+        self.ended = torch.zeros(n, 3, dtype=torch.bool, device=dev)  # stop, limit, success
         self.stair_split = torch.full((n,), float("inf"), **f32)
         self.origin = torch.zeros(n, 2, **f32)
         self.navigable = torch.zeros(n, 1, 1, 1, dtype=torch.bool, device=dev)
@@ -105,6 +107,11 @@ class ObjectNavEnv(EnvBase):
         )
         self.action_spec = Categorical(NUM_ACTIONS, n, device=dev)
         self.reward_spec = Unbounded((*n, 1), device=dev)
+        self.done_spec = Composite(
+            {k: Categorical(2, (*n, 1), dtype=torch.bool, device=dev)
+             for k in ("done", "terminated", "truncated")},
+            shape=n,
+        )
 
     # ----------------------------------------------------------------- grid lookups
     def _flat_cells(self, xy: torch.Tensor, storey: torch.Tensor):
@@ -159,6 +166,7 @@ class ObjectNavEnv(EnvBase):
         self.goal[i] = ep.goal
         self.steps[i] = 0
         self.path[i] = 0.0
+        self.ended[i] = False
         self.episode_index[i] = index
         self.episodes[i] = ep
 
@@ -218,10 +226,12 @@ class ObjectNavEnv(EnvBase):
         if bool(((action < 0) | (action >= NUM_ACTIONS)).any()):
             raise ValueError(f"action={action.tolist()}: every action must be in 0..3 "
                              "(0 stop, 1 forward, 2 left, 3 right)")
+        live = ~(self.ended[:, 0] | self.ended[:, 1])
         pose = self.pose_true
-        yaw = pose[:, 2] + self.turn * ((action == LEFT).float() - (action == RIGHT).float())
-        yaw = torch.atan2(torch.sin(yaw), torch.cos(yaw))
-        fwd = action == FORWARD
+        turn = (action == LEFT).float() - (action == RIGHT).float()
+        yaw = pose[:, 2] + self.turn * turn * live
+        yaw = torch.where(turn != 0, torch.atan2(torch.sin(yaw), torch.cos(yaw)), pose[:, 2])
+        fwd = (action == FORWARD) & live
         xy = pose[:, :2]
         delta = self.forward_step * torch.stack([torch.cos(yaw), torch.sin(yaw)], -1)
         target = xy + delta
@@ -240,17 +250,18 @@ class ObjectNavEnv(EnvBase):
                                                        self.storey, 0.0)[:, 0], self.floor_z)
         self.storey = torch.where(torch.isfinite(self.stair_split),
                                   (self.floor_z > self.stair_split).long(), self.storey)
-        self.steps += 1
+        self.steps += live.long()
         out = self._observation()
-        stop = action == STOP
+        stop = (action == STOP) & live
         success = stop & (out[keys.DISTANCE_TO_GOAL] <= 0.0)
-        truncated = ~stop & (self.steps >= self.max_steps)
-        out.set(keys.SUCCESS, success)
+        truncated = live & ~stop & (self.steps >= self.max_steps)
+        self.ended |= torch.stack([stop, truncated, success], -1)
+        out.set(keys.SUCCESS, self.ended[:, 2].clone())
         out.set(keys.COLLIDED, fwd & ~ok)
         out.set("reward", torch.zeros(self.batch_size[0], 1, device=self.device))
-        out.set("terminated", stop[:, None])
-        out.set("truncated", truncated[:, None])
-        out.set("done", (stop | truncated)[:, None])
+        out.set("terminated", self.ended[:, :1].clone())
+        out.set("truncated", self.ended[:, 1:2].clone())
+        out.set("done", (self.ended[:, 0] | self.ended[:, 1])[:, None])
         return out
 
     def _set_seed(self, seed: int | None) -> None:

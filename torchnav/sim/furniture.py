@@ -198,8 +198,12 @@ def book(p: Placement, rng, pal: Palette, base_z: float, lying: bool) -> float:
     colors = pal.fabric + pal.ceramic
     if lying:
         th = rng.uniform(0.025, 0.05)
-        p.box(0, 0, rng.uniform(0.07, 0.09), rng.uniform(0.1, 0.12), base_z, base_z + th,
-              pick(rng, colors, 0.1))
+        hx, hy = rng.uniform(0.07, 0.09), rng.uniform(0.1, 0.12)
+        cover = pick(rng, colors, 0.1)
+        p.box(0, 0, hx, hy, base_z, base_z + 0.006, cover)
+        p.box(0.004, 0, hx - 0.006, hy - 0.006, base_z + 0.006, base_z + th - 0.006,
+              pick(rng, pal.white, 0.05))
+        p.box(0, 0, hx, hy, base_z + th - 0.006, base_z + th, cover)
         return base_z + th
     n = int(rng.integers(3, 7))
     x = -0.025 * n

@@ -8,8 +8,8 @@ on both storeys.
 
 >>> import numpy as np
 >>> plan = floor_plan(np.random.default_rng(0), 10.0, 8.0, storey=0, num_rooms=5)
->>> sorted({r.kind for r in plan.rooms}) >= ["hallway"]
-True
+>>> plan.rooms[0].kind, len(plan.rooms) >= 4
+('hallway', True)
 """
 
 from __future__ import annotations
@@ -147,7 +147,7 @@ def shared_edge(a: Room, b: Room) -> tuple[str, float, float, float] | None:
 
 
 def _door(rng, lo: float, hi: float, width: float) -> tuple[float, float]:
-    margin = 0.1
+    margin = min(0.1, max(0.05, (hi - lo - width) / 2))
     width = min(width, hi - lo - 2 * margin)
     start = lo + margin + float(rng.random()) * max(0.0, hi - lo - 2 * margin - width)
     return start, start + width

@@ -225,11 +225,12 @@ def _first_pass(sb, pose, cam_z, storey, camera, k, composite_fn):
     idx = torch.topk(cand["key"], k, dim=-1, largest=False, sorted=True).indices
     b = torch.arange(bsz, device=pose.device).repeat_interleave(width)
     w = torch.arange(width, device=pose.device).repeat(bsz)
-    pix = _pixels(sb, (b, w), idx.view(-1, k), cand, cam_z, inv_slope, composite_fn)
-    return cand, count, pix
+    idx = idx.view(-1, k)
+    pix = _pixels(sb, (b, w), idx, cand, cam_z, inv_slope, composite_fn)
+    return cand, count, idx, pix
 
 
-def _overflow(sb, cand, count, pix, cam_z, camera, k):
+def _overflow(sb, cand, count, first, pix, cam_z, camera, k):
     """Composite, K at a time, the candidates beyond the K nearest of crowded columns."""
     over = torch.nonzero(count > k).view(-1)
     if not over.numel():
@@ -237,9 +238,10 @@ def _overflow(sb, cand, count, pix, cam_z, camera, k):
     bsz, width, _ = cand["key"].shape
     inv_slope = (1.0 / _slopes(camera, cam_z.device)).t().contiguous()
     ob, ow = over // width, over % width
-    order = torch.sort(cand["key"][ob, ow], dim=-1).indices
+    rest = cand["key"][ob, ow].scatter(1, first[over], INF)  # exclude the first pass's K
+    order = torch.sort(rest, dim=-1).indices
     pix = [x.clone() for x in pix]
-    for start in range(k, int(count.max()), k):
+    for start in range(0, int(count.max()) - k, k):
         r = _pixels(sb, (ob, ow), order[:, start:start + k], cand, cam_z, inv_slope, composite)
         better = r[0] < pix[0][over]
         for cur, new in zip(pix, r, strict=True):
@@ -306,8 +308,8 @@ class Renderer:
         for i in range(0, pose.shape[0], chunk):
             sub = _slice(sb, i, i + chunk)
             p, z, s = pose[i:i + chunk].float(), cam_z[i:i + chunk].float(), storey[i:i + chunk]
-            cand, count, pix = self._first(sub, p, z, s, cam, k, composite)
-            pix = _overflow(sub, cand, count, pix, z, cam, k)
+            cand, count, first, pix = self._first(sub, p, z, s, cam, k, composite)
+            pix = _overflow(sub, cand, count, first, pix, z, cam, k)
             parts.append(self._finish(sub, p, z, cand, pix, cam, st.depth_out_of_range))
         return {key: torch.cat([p[key] for p in parts]) for key in parts[0]}
 

@@ -1,0 +1,101 @@
+"""Episode files: Habitat format round trip, frozen splits, validation."""
+
+import gzip
+import json
+import math
+from collections import Counter
+
+import numpy as np
+import pytest
+
+from torchnav.sim.episodes import (
+    Episode,
+    habitat_rotation,
+    load_split,
+    read_split,
+    split_path,
+    write_split,
+    yaw_from_habitat,
+)
+
+
+@pytest.mark.parametrize("yaw", [0.0, 1.0, -2.5, math.pi / 2, math.pi])
+def test_rotation_round_trip(yaw):
+    back = yaw_from_habitat(habitat_rotation(yaw))
+    assert math.isclose(math.cos(back), math.cos(yaw), abs_tol=1e-9)
+    assert math.isclose(math.sin(back), math.sin(yaw), abs_tol=1e-9)
+
+
+def test_habitat_frame():
+    ep = Episode("1", "tn1-s000003-f1-A", (1.0, 2.0, 3.0), 0.0, "bed", 1, 4.0)
+    d = ep.to_habitat()
+    assert d["start_position"] == [1.0, 3.0, -2.0]  # y-up, -z is our +y
+    # Habitat's agent faces -z; torchnav yaw 0 faces +x: a -90 degree turn about +y
+    assert d["start_rotation"] == pytest.approx([0, -math.sqrt(0.5), 0, math.sqrt(0.5)])
+    assert set(d) >= {"episode_id", "scene_id", "start_position", "start_rotation",
+                      "object_category", "floor_id", "info"}
+    assert d["info"]["geodesic_distance"] == 4.0
+
+
+def test_frozen_split_shapes():
+    val = load_split("val")
+    per_scene = Counter(e.scene_id for e in val.episodes)
+    assert len(val.episodes) == 1000 and len(per_scene) == 5
+    assert set(per_scene.values()) == {200}
+    assert 40 <= len(load_split("val_mini").episodes) <= 60
+    mf = load_split("multifloor_val")
+    assert len(mf.episodes) >= 200 and len(mf.scenes) >= 10
+    assert all("-f2-" in sid for sid in mf.scenes)
+    assert {e.floor_id for e in mf.episodes} == {0, 1}
+    assert len(load_split("train").scenes) >= 200
+    assert len({e.episode_id for e in val.episodes}) == 1000
+
+
+def test_val_mini_episodes_agree_with_geometry(store):
+    for ep in load_split("val_mini").episodes:
+        field = store.goal_field(ep.scene_id, ep.goal, ep.floor_id)
+        grid = store.scene(ep.scene_id).grid
+        row, col = grid.cell_of(ep.start_position[0], ep.start_position[1])
+        assert grid.navigable[ep.floor_id, row, col]
+        assert field[ep.floor_id, row, col] == pytest.approx(ep.geodesic_distance, abs=1e-4)
+        assert ep.geodesic_distance >= 1.5
+        house = store.scene(ep.scene_id).house
+        assert ep.start_position[2] == house.storeys[ep.floor_id][0]
+
+
+def test_write_read_round_trip(tmp_path):
+    eps = list(load_split("val_mini").episodes[:3])
+    path = tmp_path / "x.json.gz"
+    write_split(path, "x", eps, {"a": "b"})
+    back = read_split(path)
+    assert back.episodes[0].scene_id == eps[0].scene_id
+    assert np.allclose(back.episodes[1].start_position, eps[1].start_position)
+    assert math.isclose(back.episodes[2].start_yaw, eps[2].start_yaw, abs_tol=1e-9)
+
+
+def _write(path, doc):
+    with gzip.open(path, "wb") as f:
+        f.write(json.dumps(doc).encode())
+
+
+def test_malformed_files_name_the_field(tmp_path):
+    good = load_split("val_mini").episodes[0].to_habitat()
+    cases = {
+        "object_category": dict(good, object_category="sofa"),
+        "start_position": dict(good, start_position=[0.0, float("nan"), 1.0]),
+        "start_rotation": dict(good, start_rotation=[0.0, 1.0]),
+        "geodesic_distance": dict(good, info={}),
+        "floor_id": dict(good, floor_id=-1),
+        "'scene_id'": {k: v for k, v in good.items() if k != "scene_id"},
+    }
+    for field, ep in cases.items():
+        p = tmp_path / "bad.json.gz"
+        _write(p, {"episodes": [ep]})
+        with pytest.raises(ValueError, match=field):
+            read_split(p)
+    p = tmp_path / "junk.json.gz"
+    p.write_bytes(b"not gzip")
+    with pytest.raises(ValueError, match="json.gz"):
+        read_split(p)
+    with pytest.raises(ValueError, match="split"):
+        split_path("test")
