@@ -139,47 +139,43 @@ def column_candidates(sb: SceneBatch, pose, cam_z, storey, camera: Camera):
 
 
 def composite(t_in, t_out, z0, z1, cam_z, inv_slope):
-    """Return per-pixel nearest hit distance (N, H), candidate index and cap flag.
+    """Return per-pixel nearest hit distance, candidate index and cap flag.
 
-    Candidates are (N, K) per column, ``cam_z`` (N,) and ``inv_slope`` (N, H); a pixel's
-    ray meets candidate k at ``max(t_in, a)`` if that is within ``min(t_out, b)``, where
-    [a, b] is the range of horizontal distance over which the ray's height is in [z0, z1].
-    The loop over K keeps one (N, H) running minimum, which compiles to one fused,
-    vectorised kernel; ties go to the lowest k.
+    Candidates carry K on dim 1: (B, K, W) for whole images with ``cam_z`` (B, 1, 1)
+    and ``inv_slope`` (H, W), giving (B, H, W); or (N, K) for N single columns with
+    ``cam_z`` (N, 1) and ``inv_slope`` (N, H), giving (N, H). A pixel's ray meets
+    candidate k at ``max(t_in, a)`` if that is within ``min(t_out, b)``, where [a, b] is
+    the range of horizontal distance over which the ray's height is in [z0, z1]. The
+    loop over K keeps one running minimum, which compiles to one fused, vectorised
+    kernel; ties go to the lowest k.
     """
-    best = torch.full_like(inv_slope, INF)
-    kidx = torch.zeros_like(inv_slope, dtype=torch.int64)
-    cap = torch.zeros_like(inv_slope, dtype=torch.bool)
-    dz0, dz1 = z0 - cam_z[:, None], z1 - cam_z[:, None]
+    shape = torch.broadcast_shapes(t_in[:, 0].unsqueeze(1).shape, inv_slope.shape)
+    best = torch.full(shape, INF, device=t_in.device)
+    kidx = torch.zeros(shape, dtype=torch.int64, device=t_in.device)
+    cap = torch.zeros(shape, dtype=torch.bool, device=t_in.device)
+    dz0, dz1 = z0 - cam_z, z1 - cam_z
     for k in range(t_in.shape[1]):
-        ta, tb = dz0[:, k, None] * inv_slope, dz1[:, k, None] * inv_slope
+        ta = dz0[:, k].unsqueeze(1) * inv_slope
+        tb = dz1[:, k].unsqueeze(1) * inv_slope
         a, b = torch.minimum(ta, tb), torch.maximum(ta, tb)
-        t0 = t_in[:, k, None]
+        t0 = t_in[:, k].unsqueeze(1)
         enter = torch.maximum(t0, a)
-        ok = (enter <= torch.minimum(t_out[:, k, None], b)) & (enter > _EPS) & (enter < best)
+        ok = (enter <= torch.minimum(t_out[:, k].unsqueeze(1), b)) & (enter > _EPS) & (
+            enter < best)
         best = torch.where(ok, enter, best)
         kidx = torch.where(ok, k, kidx)
         cap = torch.where(ok, a > t0, cap)
     return best, kidx, cap
 
 
-def _pixels(sb: SceneBatch, cols, idx, cand, cam_z, inv_slope, composite_fn):
-    """Composite candidate prisms ``idx`` (N, K) of columns ``cols`` = (b, w) index pairs."""
-    b, w = cols
-    key = cand["key"][b, w].gather(1, idx)
-    t_out = torch.where(torch.isfinite(key), cand["t_out"][b, w].gather(1, idx),
-                        torch.full_like(key, -INF))
-    z0 = sb.z[..., 0][b].gather(1, idx)
-    z1 = sb.z[..., 1][b].gather(1, idx)
-    best, kidx, cap = composite_fn(key, t_out, z0, z1, cam_z[b], inv_slope[w])
-    prim = idx.gather(1, kidx)
-    nx = cand["nx"][b, w].gather(1, prim)
-    ny = cand["ny"][b, w].gather(1, prim)
-    return best, prim, cap, nx, ny
-
-
 def _hash(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    return torch.frac(torch.sin(a * 12.9898 + b * 78.233) * 43758.5453).abs()
+    """Cheap integer hash of two integer-valued float tensors, in [0, 1)."""
+    h = (a.to(torch.int32) * 73856093) ^ (b.to(torch.int32) * 19349663)
+    return (h & 1023).float() * (1.0 / 1024)
+
+
+def _triangle(x: torch.Tensor) -> torch.Tensor:
+    return (2.0 * torch.frac(x).abs() - 1.0).abs()
 
 
 def _pattern(tex, u, v, scale):
@@ -189,7 +185,7 @@ def _pattern(tex, u, v, scale):
     cu, cv = torch.floor(su), torch.floor(sv)
     planks = torch.where(fu < 0.04, 0.65, 0.85 + 0.3 * _hash(cu, torch.floor(sv * 0.25)))
     tiles = torch.where((fu < 0.04) | (fv < 0.04), 0.7, 0.95 + 0.1 * _hash(cu, cv))
-    fabric = 0.92 + 0.08 * torch.sin(su * 40.0) * torch.sin(sv * 40.0)
+    fabric = 0.9 + 0.1 * _triangle(su * 6.0) * _triangle(sv * 6.0)
     stripes = torch.where(fu < 0.5, 1.0, 0.88)
     out = torch.ones_like(u)
     out = torch.where(tex == PLANKS, planks, out)
@@ -201,83 +197,89 @@ def _pattern(tex, u, v, scale):
 _LIGHT = (0.45, 0.3)
 
 
-def _shade(sb: SceneBatch, prim, cap, top, nx, ny, x, y, z):
-    """Return (B, 3, H, W) colours in [0, 1] from base colour, texture and lighting."""
-    bsz = prim.shape[0]
-    flat = prim.reshape(bsz, -1)
-    color = sb.color.gather(1, flat[..., None].expand(-1, -1, 3)).view(*prim.shape, 3)
-    tex = sb.texture.gather(1, flat).view(prim.shape)
-    scale = sb.texture_scale.gather(1, flat).view(prim.shape)
-    u = torch.where(cap, x, x * -ny + y * nx)
-    v = torch.where(cap, y, z)
-    lambert = 0.62 + 0.3 * (nx * _LIGHT[0] + ny * _LIGHT[1]).clamp_min(0.0)
-    shade = torch.where(cap, torch.where(top, torch.ones_like(u), torch.full_like(u, 0.72)),
-                        lambert) * _pattern(tex, u, v, scale)
-    return (color * shade[..., None]).clamp(0, 1).permute(0, 3, 1, 2)
+def _candidate_rows(sb: SceneBatch, cand, idx):
+    """Gather (t_in, t_out, z0, z1) (B, W, K) of the candidates ``idx`` of every column."""
+    key = cand["key"].gather(-1, idx)
+    t_out = torch.where(torch.isfinite(key), cand["t_out"].gather(-1, idx), -INF)
+    z0 = sb.z[..., 0][:, None].expand_as(cand["key"]).gather(-1, idx)
+    z1 = sb.z[..., 1][:, None].expand_as(cand["key"]).gather(-1, idx)
+    return key, t_out, z0, z1
 
 
-def _first_pass(sb, pose, cam_z, storey, camera, k, composite_fn):
-    """Candidates of every column and the composite of each column's K nearest."""
+def _first_pass(sb, pose, cam_z, storey, camera, k):
+    """Candidates of every column and the K nearest of each, laid out (B, K, W)."""
     cand = column_candidates(sb, pose, cam_z, storey, camera)
-    bsz, width, num = cand["key"].shape
-    inv_slope = (1.0 / _slopes(camera, pose.device)).t().contiguous()  # (W, H)
-    count = torch.isfinite(cand["key"]).sum(-1).view(-1)
-    idx = torch.topk(cand["key"], k, dim=-1, largest=False, sorted=True).indices
-    b = torch.arange(bsz, device=pose.device).repeat_interleave(width)
-    w = torch.arange(width, device=pose.device).repeat(bsz)
-    idx = idx.view(-1, k)
-    pix = _pixels(sb, (b, w), idx, cand, cam_z, inv_slope, composite_fn)
-    return cand, count, idx, pix
+    count = torch.isfinite(cand["key"]).sum(-1)  # (B, W)
+    idx = torch.topk(cand["key"], k, dim=-1, largest=False, sorted=True).indices  # (B, W, K)
+    rows = [x.transpose(1, 2).contiguous() for x in (
+        *_candidate_rows(sb, cand, idx), idx, cand["nx"].gather(-1, idx),
+        cand["ny"].gather(-1, idx))]
+    return cand, count, idx, rows
+
+
+def _select(kidx, idx_t, nx_t, ny_t):
+    """Per-pixel prism index and entry normal of the chosen candidates (B, H, W)."""
+    return idx_t.gather(1, kidx), nx_t.gather(1, kidx), ny_t.gather(1, kidx)
 
 
 def _overflow(sb, cand, count, first, pix, cam_z, camera, k):
     """Composite, K at a time, the candidates beyond the K nearest of crowded columns."""
-    over = torch.nonzero(count > k).view(-1)
-    if not over.numel():
+    ob, ow = torch.nonzero(count > k, as_tuple=True)
+    if not ob.numel():
         return pix
-    bsz, width, _ = cand["key"].shape
-    inv_slope = (1.0 / _slopes(camera, cam_z.device)).t().contiguous()
-    ob, ow = over // width, over % width
-    rest = cand["key"][ob, ow].scatter(1, first[over], INF)  # exclude the first pass's K
+    inv_slope = (1.0 / _slopes(camera, cam_z.device)).t()[ow]  # (Nc, H)
+    keys = cand["key"][ob, ow]
+    rest = keys.scatter(1, first[ob, ow], INF)  # exclude the first pass's K
     order = torch.sort(rest, dim=-1).indices
+    t_all, z_all = cand["t_out"][ob, ow], sb.z[ob]
+    nx_all, ny_all = cand["nx"][ob, ow], cand["ny"][ob, ow]
     pix = [x.clone() for x in pix]
     for start in range(0, int(count.max()) - k, k):
-        r = _pixels(sb, (ob, ow), order[:, start:start + k], cand, cam_z, inv_slope, composite)
-        better = r[0] < pix[0][over]
-        for cur, new in zip(pix, r, strict=True):
-            cur[over] = torch.where(better, new, cur[over])
+        sub = order[:, start:start + k]
+        key = keys.gather(1, sub)
+        t_out = torch.where(torch.isfinite(key), t_all.gather(1, sub), -INF)
+        best, kidx, cap = composite(key, t_out, z_all[..., 0].gather(1, sub),
+                                    z_all[..., 1].gather(1, sub), cam_z[ob][:, None], inv_slope)
+        prim = sub.gather(1, kidx)
+        new = [best, prim, cap, nx_all.gather(1, prim), ny_all.gather(1, prim)]
+        better = best < pix[0][ob, :, ow]
+        for cur, val in zip(pix, new, strict=True):
+            cur[ob, :, ow] = torch.where(better, val, cur[ob, :, ow])
     return pix
 
 
 def _finish(sb, pose, cam_z, cand, pix, camera, depth_mode):
-    """Per-pixel colour, depth and labels from the chosen hits."""
-    bsz, width, _ = cand["key"].shape
-    slopes = _slopes(camera, pose.device)
-    best, prim, cap, nx, ny = (x.view(bsz, width, -1).transpose(1, 2) for x in pix)
+    """Per-pixel colour, depth and labels (B, H, W) from the chosen hits."""
+    bsz, _, num = cand["key"].shape
+    slopes = _slopes(camera, pose.device)  # (H, W)
+    best, prim, cap, nx, ny = pix
     hitmask = torch.isfinite(best)
     t = torch.where(hitmask, best, torch.zeros_like(best))
-    dx, dy = cand["dx"][:, None], cand["dy"][:, None]
-    x = pose[:, 0, None, None].float() + t * dx
-    y = pose[:, 1, None, None].float() + t * dy
+    x = pose[:, 0, None, None] + t * cand["dx"][:, None]
+    y = pose[:, 1, None, None] + t * cand["dy"][:, None]
     z = cam_z[:, None, None] + t * slopes
-    top = (slopes < 0).expand_as(cap)
-    rgb = _shade(sb, prim, cap, top, nx, ny, x, y, z)
+    table = torch.cat([sb.color, sb.texture[..., None].float(), sb.texture_scale[..., None],
+                       sb.semantic[..., None].float(), sb.instance[..., None].float()], -1)
+    flat = (prim + torch.arange(bsz, device=prim.device)[:, None, None] * num).view(-1)
+    attr = table.view(-1, 7)[flat].view(*prim.shape, 7)
+    u = torch.where(cap, x, x * -ny + y * nx)
+    v = torch.where(cap, y, z)
+    lambert = 0.62 + 0.3 * (nx * _LIGHT[0] + ny * _LIGHT[1]).clamp_min(0.0)
+    shade = torch.where(cap, torch.where(slopes < 0, 1.0, 0.72), lambert) * _pattern(
+        attr[..., 3], u, v, attr[..., 4])
+    rgb = (attr[..., :3] * shade[..., None]).clamp(0, 1) * 255.0 + 0.5
     cos_col = _column_rays(pose[:1], camera)[2]
-    depth = torch.where(hitmask, best * cos_col, torch.full_like(best, INF))
+    depth = torch.where(hitmask, best * cos_col, INF)
     if depth_mode == "clip":
         depth = depth.clamp(camera.min_depth, camera.max_depth)
     else:
-        depth = torch.where((depth < camera.min_depth) | (depth > camera.max_depth),
-                            torch.zeros_like(depth), depth)
-    flat = prim.reshape(bsz, -1)
-    sem = sb.semantic.gather(1, flat).view(prim.shape)
-    inst = sb.instance.gather(1, flat).view(prim.shape)
+        depth = torch.where((depth < camera.min_depth) | (depth > camera.max_depth), 0.0, depth)
     return dict(
-        rgb=(rgb * 255.0 + 0.5).to(torch.uint8).permute(0, 2, 3, 1),
+        rgb=rgb.to(torch.uint8),
         depth=depth[..., None],
-        semantic_gt=torch.where(hitmask, sem, torch.full_like(sem, BACKGROUND)),
-        instance_gt=torch.where(hitmask, inst, torch.zeros_like(inst)),
-        hit_distance=torch.where(hitmask, best, torch.full_like(best, INF)),
+        semantic_gt=torch.where(hitmask, attr[..., 5].long(), BACKGROUND),
+        instance_gt=torch.where(hitmask, attr[..., 6].long(), 0),
+        hit_distance=torch.where(hitmask, best, INF),
     )
 
 
@@ -293,22 +295,25 @@ class Renderer:
     def __init__(self, camera: Camera = Camera(), settings: RenderSettings = RenderSettings(),
                  compile: bool = False):
         self.camera, self.settings = camera, settings
-        first, finish = _first_pass, _finish
-        if compile:
-            first = torch.compile(_first_pass, dynamic=False)
-            finish = torch.compile(_finish, dynamic=False)
-        self._first, self._finish = first, finish
+        stages = (_first_pass, composite, _select, _finish)
+        if compile:  # separate graphs, so each stage reads materialised inputs
+            stages = tuple(torch.compile(f, dynamic=False) for f in stages)
+        self._first, self._composite, self._select, self._finish = stages
 
     def __call__(self, sb: SceneBatch, pose: torch.Tensor, cam_z: torch.Tensor,
                  storey: torch.Tensor) -> dict[str, torch.Tensor]:
         cam, st = self.camera, self.settings
         k = min(st.candidates, sb.capacity)
         chunk = max(1, st.max_chunk_elements // (k * cam.width * cam.height))
+        inv_slope = 1.0 / _slopes(cam, pose.device)  # (H, W)
         parts = []
         for i in range(0, pose.shape[0], chunk):
             sub = _slice(sb, i, i + chunk)
             p, z, s = pose[i:i + chunk].float(), cam_z[i:i + chunk].float(), storey[i:i + chunk]
-            cand, count, first, pix = self._first(sub, p, z, s, cam, k, composite)
+            cand, count, first, rows = self._first(sub, p, z, s, cam, k)
+            best, kidx, cap = self._composite(*rows[:4], z[:, None, None], inv_slope)
+            pix = [best, *self._select(kidx, *rows[4:]), cap]
+            pix = [pix[0], pix[1], pix[4], pix[2], pix[3]]  # best, prim, cap, nx, ny
             pix = _overflow(sub, cand, count, first, pix, z, cam, k)
             parts.append(self._finish(sub, p, z, cand, pix, cam, st.depth_out_of_range))
         return {key: torch.cat([p[key] for p in parts]) for key in parts[0]}

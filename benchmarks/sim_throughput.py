@@ -1,0 +1,109 @@
+"""Simulator throughput: render frames/s and env steps/s.
+
+    python benchmarks/sim_throughput.py            # table + benchmarks/results/sim_throughput.txt
+    python benchmarks/sim_throughput.py --quick    # fewer repetitions
+
+Render: B in {1, 8, 32} at 160x120 and 640x480, eager and ``torch.compile``d, on
+random navigable poses in val houses (each env its own house). Env: B = 16 envs
+stepping random actions with RenderRGBD (render + collision + bookkeeping), eager and
+compiled renderer. glibc's allocator returning big buffers to the OS costs a lot at
+640x480; run with ``MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=...`` to see it without.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from torchrl.envs import TransformedEnv
+
+from torchnav.sim.camera import Camera
+from torchnav.sim.env import ObjectNavEnv
+from torchnav.sim.episodes import load_split
+from torchnav.sim.render_rgbd import RenderRGBD
+from torchnav.sim.renderer import Renderer
+from torchnav.sim.scene_batch import SceneBatch
+from torchnav.sim.scene_store import SceneStore
+
+RESULTS = Path(__file__).parent / "results" / "sim_throughput.txt"
+
+
+def _poses(store: SceneStore, scenes: list[str], batch: int, rng):
+    poses, zs, houses = [], [], []
+    for i in range(batch):
+        data = store.scene(scenes[i % len(scenes)])
+        g = data.grid
+        jj, ii = np.nonzero(g.navigable[0])
+        k = int(rng.integers(jj.size))
+        poses.append([g.origin[0] + (ii[k] + 0.5) * g.resolution,
+                      g.origin[1] + (jj[k] + 0.5) * g.resolution, rng.uniform(-np.pi, np.pi)])
+        zs.append(0.88)
+        houses.append(data.house)
+    return torch.tensor(poses, dtype=torch.float32), torch.tensor(zs), houses
+
+
+def render_fps(store, scenes, batch, width, compiled, reps) -> float:
+    rng = np.random.default_rng(batch * 7 + width)
+    pose, cam_z, houses = _poses(store, scenes, batch, rng)
+    sb = SceneBatch.empty(batch, 64, torch.device("cpu")).write(torch.arange(batch), houses)
+    storey = torch.zeros(batch, dtype=torch.long)
+    r = Renderer(Camera(width, width * 3 // 4), compile=compiled)
+    for _ in range(2):  # warm-up (compilation)
+        r(sb, pose, cam_z, storey)
+    t0 = time.perf_counter()
+    for i in range(reps):
+        pose[:, 2] += 0.5
+        r(sb, pose, cam_z, storey)
+    return batch * reps / (time.perf_counter() - t0)
+
+
+def env_steps(batch, compiled, reps) -> float:
+    env = TransformedEnv(ObjectNavEnv("val", num_envs=batch), RenderRGBD(compile=compiled))
+    td = env.reset()
+    gen = torch.Generator().manual_seed(0)
+    for _ in range(3):
+        td = env.step(td.set("action", torch.randint(1, 4, (batch,), generator=gen)))["next"]
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        td = env.step(td.set("action", torch.randint(1, 4, (batch,), generator=gen)))["next"]
+    return batch * reps / (time.perf_counter() - t0)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args()
+    torch.set_num_threads(min(2, os.cpu_count() or 1))
+    store = SceneStore()
+    scenes = sorted(load_split("val").scenes)
+    rows = []
+    for compiled in (False, True):
+        for width in (160, 640):
+            for batch in (1, 8, 32):
+                reps = max(2, (40 if width == 160 else 6) // batch) if not args.quick else 2
+                fps = render_fps(store, scenes, batch, width, compiled, reps)
+                rows.append((f"render {width}x{width * 3 // 4}", batch, compiled, fps,
+                             "frames/s"))
+                print(rows[-1], flush=True)
+        steps = env_steps(16, compiled, 10 if args.quick else 40)
+        rows.append(("env step + RenderRGBD 160x120", 16, compiled, steps, "env steps/s"))
+        print(rows[-1], flush=True)
+    lines = [f"# torchnav simulator throughput ({time.strftime('%Y-%m-%d')}, "
+             f"{platform.processor() or platform.machine()}, {torch.get_num_threads()} threads, "
+             f"torch {torch.__version__}, CPU)", "",
+             "| what | B | compiled | throughput | unit |", "|---|---|---|---|---|"]
+    lines += [f"| {w} | {b} | {'yes' if c else 'no'} | {v:.0f} | {u} |" for w, b, c, v, u in rows]
+    text = "\n".join(lines) + "\n"
+    print(text)
+    RESULTS.parent.mkdir(parents=True, exist_ok=True)
+    RESULTS.write_text(text)
+    print(f"wrote {RESULTS}")
+
+
+if __name__ == "__main__":
+    main()
