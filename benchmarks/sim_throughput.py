@@ -6,13 +6,15 @@
 Render: B in {1, 8, 32} at 160x120 and 640x480, eager and ``torch.compile``d, on
 random navigable poses in val houses (each env its own house). Env: B = 16 envs
 stepping random actions with RenderRGBD (render + collision + bookkeeping), eager and
-compiled renderer. glibc's allocator returning big buffers to the OS costs a lot at
-640x480; run with ``MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=...`` to see it without.
+compiled renderer. glibc's allocator handing big buffers back to the OS after every
+frame costs up to 1.5x here, so the script turns that off with ``mallopt`` (as
+``MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=...`` would); ``--default-malloc`` keeps it.
 """
 
 from __future__ import annotations
 
 import argparse
+import ctypes
 import os
 import platform
 import time
@@ -56,7 +58,7 @@ def render_fps(store, scenes, batch, width, compiled, reps) -> float:
     for _ in range(2):  # warm-up (compilation)
         r(sb, pose, cam_z, storey)
     t0 = time.perf_counter()
-    for i in range(reps):
+    for _ in range(reps):
         pose[:, 2] += 0.5
         r(sb, pose, cam_z, storey)
     return batch * reps / (time.perf_counter() - t0)
@@ -74,10 +76,23 @@ def env_steps(batch, compiled, reps) -> float:
     return batch * reps / (time.perf_counter() - t0)
 
 
+def keep_freed_memory() -> bool:
+    """Ask glibc to keep freed buffers (no mmap for big blocks, no trimming)."""
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+    except OSError:
+        return False
+    m_trim_threshold, m_mmap_max = -1, -4
+    return bool(libc.mallopt(m_mmap_max, 0)) and bool(libc.mallopt(m_trim_threshold, 1 << 40))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--default-malloc", action="store_true")
     args = ap.parse_args()
+    malloc = "glibc default" if args.default_malloc or not keep_freed_memory() else \
+        "mallopt: no mmap, no trim"
     torch.set_num_threads(min(2, os.cpu_count() or 1))
     store = SceneStore()
     scenes = sorted(load_split("val").scenes)
@@ -95,7 +110,7 @@ def main() -> None:
         print(rows[-1], flush=True)
     lines = [f"# torchnav simulator throughput ({time.strftime('%Y-%m-%d')}, "
              f"{platform.processor() or platform.machine()}, {torch.get_num_threads()} threads, "
-             f"torch {torch.__version__}, CPU)", "",
+             f"torch {torch.__version__}, CPU, malloc {malloc})", "",
              "| what | B | compiled | throughput | unit |", "|---|---|---|---|---|"]
     lines += [f"| {w} | {b} | {'yes' if c else 'no'} | {v:.0f} | {u} |" for w, b, c, v, u in rows]
     text = "\n".join(lines) + "\n"

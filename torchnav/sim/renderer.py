@@ -1,15 +1,15 @@
 """Batched exact column renderer of vertical-prism scenes (pure torch, any device).
 
-Every pixel ray of one image column shares a vertical plane, so the renderer first
-intersects one 2-D ray per column with every prism footprint, giving an entry/exit
+Prisms outside the view wedge are dropped first. Every pixel ray of one image column
+shares a vertical plane, so the renderer then intersects one 2-D ray per column with
+every prism footprint, giving an entry/exit
 interval per prism. A prism whose side face covers the column's whole view cone at
 its entry distance (a wall between floor and ceiling) occludes everything behind it;
 of the prisms in front of the nearest such occluder, the ``K`` nearest by entry
 distance are kept. Each pixel then intersects its own 3-D ray with those ``K``
-intervals and the prisms' height ranges and keeps the nearest hit. The result is
-composited first for all columns; the rare columns with more candidates get further
-passes of ``K`` until every candidate is seen, so the result is exact for the scene
-model.
+intervals and the prisms' height ranges and keeps the nearest hit. The rare columns
+with more than ``K`` candidates get further passes of ``K`` until every candidate is
+seen, so the result is exact for the scene model.
 
 >>> import torch
 >>> from torchnav.sim.house import generate_house
@@ -24,6 +24,7 @@ model.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import torch
@@ -40,10 +41,9 @@ DEPTH_OUT_OF_RANGE = ("clip", "zero")
 
 @dataclass(frozen=True)
 class RenderSettings:
-    """Renderer options: candidates per column, chunking, out-of-range depth."""
+    """Renderer options: candidates per column in the first pass, out-of-range depth."""
 
     candidates: int = 8
-    max_chunk_elements: int = 1 << 23
     depth_out_of_range: str = "clip"  # Habitat clips depth to [min_depth, max_depth]
 
     def __post_init__(self) -> None:
@@ -304,19 +304,14 @@ class Renderer:
                  storey: torch.Tensor) -> dict[str, torch.Tensor]:
         cam, st = self.camera, self.settings
         k = min(st.candidates, sb.capacity)
-        chunk = max(1, st.max_chunk_elements // (k * cam.width * cam.height))
         inv_slope = 1.0 / _slopes(cam, pose.device)  # (H, W)
-        parts = []
-        for i in range(0, pose.shape[0], chunk):
-            sub = _slice(sb, i, i + chunk)
-            p, z, s = pose[i:i + chunk].float(), cam_z[i:i + chunk].float(), storey[i:i + chunk]
-            cand, count, first, rows = self._first(sub, p, z, s, cam, k)
-            best, kidx, cap = self._composite(*rows[:4], z[:, None, None], inv_slope)
-            pix = [best, *self._select(kidx, *rows[4:]), cap]
-            pix = [pix[0], pix[1], pix[4], pix[2], pix[3]]  # best, prim, cap, nx, ny
-            pix = _overflow(sub, cand, count, first, pix, z, cam, k)
-            parts.append(self._finish(sub, p, z, cand, pix, cam, st.depth_out_of_range))
-        return {key: torch.cat([p[key] for p in parts]) for key in parts[0]}
+        pose, cam_z = pose.float(), cam_z.float()
+        sb = visible_prims(sb, pose, cam)
+        cand, count, first, rows = self._first(sb, pose, cam_z, storey, cam, k)
+        best, kidx, cap = self._composite(*rows[:4], cam_z[:, None, None], inv_slope)
+        prim, nx, ny = self._select(kidx, *rows[4:])
+        pix = _overflow(sb, cand, count, first, [best, prim, cap, nx, ny], cam_z, cam, k)
+        return self._finish(sb, pose, cam_z, cand, pix, cam, st.depth_out_of_range)
 
 
 def render(sb: SceneBatch, pose: torch.Tensor, cam_z: torch.Tensor, storey: torch.Tensor,
@@ -326,5 +321,33 @@ def render(sb: SceneBatch, pose: torch.Tensor, cam_z: torch.Tensor, storey: torc
     return Renderer(camera, settings)(sb, pose, cam_z, storey)
 
 
-def _slice(sb: SceneBatch, a: int, b: int) -> SceneBatch:
-    return SceneBatch(*(getattr(sb, f)[a:b] for f in sb.__dataclass_fields__))
+_PRIM_FIELDS = ("box", "z", "kind", "color", "texture", "texture_scale", "semantic", "instance")
+
+
+def visible_prims(sb: SceneBatch, pose: torch.Tensor, camera: Camera) -> SceneBatch:
+    """Return the batch reduced to prisms whose bounding circle meets the view wedge.
+
+    Exact: a culled prism cannot meet any column ray. The kept count is rounded up to
+    one of a few sizes (an eighth, a quarter, half or all of the capacity) so compiled
+    stages see few distinct shapes.
+    """
+    cap = sb.capacity
+    v = sb.box[..., :2] - pose[:, None, :2]
+    d = v.norm(dim=-1)
+    r = sb.box[..., 2:].norm(dim=-1)
+    ang = torch.atan2(v[..., 1], v[..., 0]) - pose[:, 2:3]
+    delta = torch.atan2(torch.sin(ang), torch.cos(ang)).abs()
+    half = math.atan((camera.width / 2) / camera.focal)
+    spread = torch.asin((r / d.clamp_min(1e-6)).clamp(max=1.0))
+    vis = ((d <= r + 1e-3) | (delta <= half + spread + 1e-3)) & (sb.kind != PAD)
+    need = int(vis.sum(1).max())
+    size = next(c for c in (cap // 8, cap // 4, cap // 2, cap) if c >= need and c >= 8)
+    if size == cap:
+        return sb
+    order = torch.argsort((~vis).to(torch.int8), dim=1, stable=True)[:, :size]
+    fields = {f: getattr(sb, f) for f in sb.__dataclass_fields__}
+    for f in _PRIM_FIELDS:
+        x = fields[f]
+        idx = order.view(*order.shape, *([1] * (x.dim() - 2))).expand(-1, -1, *x.shape[2:])
+        fields[f] = x.gather(1, idx)
+    return SceneBatch(**fields)
