@@ -55,7 +55,8 @@ def render_fps(store, scenes, batch, width, compiled, reps) -> float:
     sb = SceneBatch.empty(batch, 64, torch.device("cpu")).write(torch.arange(batch), houses)
     storey = torch.zeros(batch, dtype=torch.long)
     r = Renderer(Camera(width, width * 3 // 4), compile=compiled)
-    for _ in range(2):  # warm-up (compilation)
+    for _ in range(6):  # warm-up: compilation, and recompilation for a varying cull size
+        pose[:, 2] += 1.1
         r(sb, pose, cam_z, storey)
     t0 = time.perf_counter()
     for _ in range(reps):
@@ -68,7 +69,7 @@ def env_steps(batch, compiled, reps) -> float:
     env = TransformedEnv(ObjectNavEnv("val", num_envs=batch), RenderRGBD(compile=compiled))
     td = env.reset()
     gen = torch.Generator().manual_seed(0)
-    for _ in range(3):
+    for _ in range(12):
         td = env.step(td.set("action", torch.randint(1, 4, (batch,), generator=gen)))["next"]
     t0 = time.perf_counter()
     for _ in range(reps):

@@ -99,3 +99,8 @@ def test_malformed_files_name_the_field(tmp_path):
         read_split(p)
     with pytest.raises(ValueError, match="split"):
         split_path("test")
+
+
+def test_nan_pose_is_rejected():
+    with pytest.raises(ValueError, match="NaN"):
+        Episode("1", "tn1-s000003-f1-A", (float("nan"), 0.0, 0.0), 0.0, "bed", 0, 1.0)

@@ -134,3 +134,25 @@ def test_camera_validation():
         Camera(161, 120)
     with pytest.raises(ValueError, match="hfov"):
         Camera(hfov_deg=190)
+
+
+def test_render_transform_noise(store):
+    from torchrl.envs import TransformedEnv
+
+    from torchnav.sim.env import ObjectNavEnv
+    from torchnav.sim.render_rgbd import RenderRGBD
+
+    def frames(**kw):
+        env = TransformedEnv(ObjectNavEnv("val_mini", num_envs=2, store=store), RenderRGBD(**kw))
+        return env.reset()
+
+    clean, noisy = frames(), frames(depth_noise_std=0.05, rgb_noise_std=8.0)
+    rel = (noisy["depth"] / clean["depth"] - 1.0)
+    inside = (clean["depth"] > 0.6) & (clean["depth"] < 4.5)
+    assert 0.03 < rel[inside].std().item() < 0.07
+    assert noisy["depth"].min() >= 0.5 and noisy["depth"].max() <= 5.0
+    diff = noisy["rgb"].float() - clean["rgb"].float()
+    assert 5.0 < diff.std().item() < 9.0
+    assert torch.equal(noisy["semantic_gt"], clean["semantic_gt"])
+    with pytest.raises(ValueError, match="noise"):
+        RenderRGBD(depth_noise_std=-1.0)

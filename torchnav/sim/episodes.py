@@ -58,6 +58,13 @@ class Episode:
     floor_id: int
     geodesic_distance: float
 
+    def __post_init__(self) -> None:
+        values = (*self.start_position, self.start_yaw, self.geodesic_distance)
+        if len(self.start_position) != 3 or not all(math.isfinite(v) for v in values):
+            raise ValueError(f"episode {self.episode_id}: start_position={self.start_position}, "
+                             f"start_yaw={self.start_yaw}, geodesic_distance="
+                             f"{self.geodesic_distance} must be finite (no NaN poses)")
+
     @property
     def goal(self) -> int:
         """Goal index 0..5 (into categories.GOAL_CATEGORIES)."""

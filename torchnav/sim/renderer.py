@@ -41,14 +41,18 @@ DEPTH_OUT_OF_RANGE = ("clip", "zero")
 
 @dataclass(frozen=True)
 class RenderSettings:
-    """Renderer options: candidates per column in the first pass, out-of-range depth."""
+    """Renderer options: candidates per column in the first pass, pixels per pass (small
+    passes stay in cache: 8 envs at 160x120 or 1 at 640x480 render fastest per frame
+    here), out-of-range depth."""
 
     candidates: int = 8
+    pixels_per_pass: int = 8 * 160 * 120
     depth_out_of_range: str = "clip"  # Habitat clips depth to [min_depth, max_depth]
 
     def __post_init__(self) -> None:
-        if self.candidates < 1:
-            raise ValueError(f"candidates={self.candidates} must be >= 1")
+        if self.candidates < 1 or self.pixels_per_pass < 1:
+            raise ValueError(f"candidates={self.candidates}, pixels_per_pass="
+                             f"{self.pixels_per_pass}: both must be >= 1")
         if self.depth_out_of_range not in DEPTH_OUT_OF_RANGE:
             raise ValueError(f"depth_out_of_range={self.depth_out_of_range!r}; "
                              f"allowed: {list(DEPTH_OUT_OF_RANGE)}")
@@ -296,22 +300,36 @@ class Renderer:
                  compile: bool = False):
         self.camera, self.settings = camera, settings
         stages = (_first_pass, composite, _select, _finish)
-        if compile:  # separate graphs, so each stage reads materialised inputs
-            stages = tuple(torch.compile(f, dynamic=False) for f in stages)
+        if compile:  # separate graphs, so each stage reads materialised inputs; the culled
+            # prism count varies, so shapes may turn dynamic after the first recompile
+            stages = tuple(torch.compile(f) for f in stages)
         self._first, self._composite, self._select, self._finish = stages
 
     def __call__(self, sb: SceneBatch, pose: torch.Tensor, cam_z: torch.Tensor,
                  storey: torch.Tensor) -> dict[str, torch.Tensor]:
+        n = pose.shape[0]
+        step = max(1, self.settings.pixels_per_pass // (self.camera.width * self.camera.height))
+        if n <= step:
+            return self._render(sb, pose.float(), cam_z.float(), storey)
+        parts = [self._render(_rows(sb, i, i + step), pose[i:i + step].float(),
+                              cam_z[i:i + step].float(), storey[i:i + step])
+                 for i in range(0, n, step)]
+        return {key: torch.cat([p[key] for p in parts]) for key in parts[0]}
+
+    def _render(self, sb, pose, cam_z, storey):
         cam, st = self.camera, self.settings
         k = min(st.candidates, sb.capacity)
         inv_slope = 1.0 / _slopes(cam, pose.device)  # (H, W)
-        pose, cam_z = pose.float(), cam_z.float()
         sb = visible_prims(sb, pose, cam)
         cand, count, first, rows = self._first(sb, pose, cam_z, storey, cam, k)
         best, kidx, cap = self._composite(*rows[:4], cam_z[:, None, None], inv_slope)
         prim, nx, ny = self._select(kidx, *rows[4:])
         pix = _overflow(sb, cand, count, first, [best, prim, cap, nx, ny], cam_z, cam, k)
         return self._finish(sb, pose, cam_z, cand, pix, cam, st.depth_out_of_range)
+
+
+def _rows(sb: SceneBatch, a: int, b: int) -> SceneBatch:
+    return SceneBatch(*(getattr(sb, f)[a:b] for f in sb.__dataclass_fields__))
 
 
 def render(sb: SceneBatch, pose: torch.Tensor, cam_z: torch.Tensor, storey: torch.Tensor,
