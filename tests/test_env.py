@@ -157,3 +157,28 @@ def test_bad_input(store):
         store.goal_field(scene_id(4, 2), goal=0, storey=0)  # that storey has no chair
     with pytest.raises(ValueError, match="num_envs"):
         ObjectNavEnv("val_mini", num_envs=0, store=store)
+
+
+def test_bad_episode_starts_and_actions(store):
+    with pytest.raises(ValueError, match="start_position"):
+        _env(store, [_ep(500.0, 500.0, 0.0)]).reset()
+    ep = next(e for e in EpisodeSource("multifloor_val", store).episodes if e.floor_id == 1)
+    wrong_z = Episode(ep.episode_id, ep.scene_id, (*ep.start_position[:2], 0.0), 0.0,
+                      ep.object_category, 1, ep.geodesic_distance)
+    with pytest.raises(ValueError, match="floor_id=1"):
+        _env(store, [wrong_z]).reset()
+    env = ObjectNavEnv("val_mini", num_envs=1, store=store)
+    td = env.reset()
+    with pytest.raises(ValueError, match="integers"):
+        env.step(td.set(keys.ACTION, torch.tensor([0.7])))
+    with pytest.raises(ValueError, match="store"):
+        ObjectNavEnv(source=EpisodeSource("val_mini", store), store=type(store)())
+
+
+def test_move_to_device_keeps_state(store):
+    env = ObjectNavEnv("val_mini", num_envs=2, store=store)
+    td = env.reset()
+    env = env.to("cpu")
+    td = _step(env, td, [FORWARD, LEFT])
+    assert td[keys.EPISODE_STEPS].tolist() == [1, 1]
+    assert env.field.device == env.pose_true.device == env.scene_batch.box.device

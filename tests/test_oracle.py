@@ -17,3 +17,11 @@ def test_oracle_on_val_mini(store):
     # path length is never shorter than the geodesic distance it covered
     for r in records:
         assert r.path_length[-1] >= r.geodesic_distance - r.distance[-1] - 0.05
+
+
+def test_runner_refuses_more_episodes_than_the_split_has(store):
+    import pytest
+
+    env = ObjectNavEnv("val_mini", num_envs=2, store=store)
+    with pytest.raises(ValueError, match="num_episodes"):
+        run_episodes(env, GeodesicOracle(env), len(env.source) + 1, progress=False)

@@ -156,3 +156,11 @@ def test_render_transform_noise(store):
     assert torch.equal(noisy["semantic_gt"], clean["semantic_gt"])
     with pytest.raises(ValueError, match="noise"):
         RenderRGBD(depth_noise_std=-1.0)
+
+
+def test_more_candidates_than_visible_prisms():
+    house = generate_house(3)
+    sb = _batch(house)
+    out = render(sb, torch.tensor([[-50.0, -50.0, 3.5]]), torch.tensor([0.88]),
+                 torch.tensor([0]), CAM, RenderSettings(candidates=33))
+    assert (out["semantic_gt"] == BACKGROUND).all()  # outside, looking away: nothing

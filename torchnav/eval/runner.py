@@ -58,6 +58,11 @@ def run_episodes(env, policy: Callable[[TensorDictBase], TensorDictBase], num_ep
     indices already done (a resumed run), which are run but not returned twice.
     """
     base = getattr(env, "base_env", env)
+    if not base.source.sample:
+        left = len(set(range(len(base.source))) - set(skip or ()))
+        if num_episodes > left:
+            raise ValueError(f"num_episodes={num_episodes} but the split has only {left} "
+                             "episodes left to run")
     n = base.batch_size[0]
     t_max = base.max_steps + 1
     dist = torch.zeros(n, t_max, device=base.device)

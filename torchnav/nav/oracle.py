@@ -38,7 +38,7 @@ class GeodesicOracle(TensorDictModuleBase):
         order = [0]
         for k in range(1, n_turns // 2 + 1):
             order += [k, -k] if k < n_turns - k else [k]
-        self.register_buffer("offsets", torch.tensor(order, dtype=torch.long))
+        self.register_buffer("offsets", torch.tensor(order, dtype=torch.long, device=env.device))
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         env = self.env

@@ -29,6 +29,7 @@ from torchnav import keys
 from torchnav.categories import GOAL_CATEGORIES
 from torchnav.sim.episode_source import EpisodeSource
 from torchnav.sim.episodes import Episode
+from torchnav.sim.occupancy import RESOLUTION
 from torchnav.sim.scene_batch import SceneBatch
 from torchnav.sim.scene_store import SceneStore
 
@@ -61,6 +62,8 @@ class ObjectNavEnv(EnvBase):
         if forward_step <= 0 or not 0 < turn_angle_deg < 360:
             raise ValueError(f"forward_step={forward_step} must be > 0 and turn_angle_deg="
                              f"{turn_angle_deg} in (0, 360)")
+        if source is not None and store is not None and source.store is not store:
+            raise ValueError("store: pass the same SceneStore as the source's (or only one)")
         self.store = store or (source.store if source else SceneStore())
         self.source = source or EpisodeSource(split, self.store, seed)
         self.max_steps, self.forward_step = max_steps, forward_step
@@ -117,7 +120,7 @@ class ObjectNavEnv(EnvBase):
     def _flat_cells(self, xy: torch.Tensor, storey: torch.Tensor):
         """Return flat indices into (B, S, Gy, Gx) grids and an in-bounds mask."""
         _, s_max, gy, gx = self.navigable.shape
-        rc = torch.floor((xy - self.origin[:, None]) / 0.05).long()
+        rc = torch.floor((xy - self.origin[:, None]) / RESOLUTION).long()
         col, row = rc[..., 0], rc[..., 1]
         inside = (col >= 0) & (col < gx) & (row >= 0) & (row < gy)
         b = torch.arange(xy.shape[0], device=xy.device)[:, None]
@@ -131,8 +134,11 @@ class ObjectNavEnv(EnvBase):
                                                                             dtype=grid.dtype))
 
     def _free(self, start: torch.Tensor, end: torch.Tensor, storey: torch.Tensor):
-        """True where segments start->end, (B, 2) or (B, M, 2), stay navigable (4 samples)."""
-        f = torch.tensor([0.25, 0.5, 0.75, 1.0], device=start.device)
+        """True where segments start->end, (B, 2) or (B, M, 2), stay navigable.
+
+        Samples every cell length along the segment (at least four points)."""
+        n = max(4, math.ceil(self.forward_step / RESOLUTION))
+        f = torch.arange(1, n + 1, device=start.device, dtype=torch.float32) / n
         pts = start[..., None, :] + (end - start)[..., None, :] * f[:, None]
         flat = pts.reshape(pts.shape[0], -1, 2)
         ok = self._lookup(self.navigable, flat, storey, False).view(pts.shape[:-1])
@@ -160,6 +166,12 @@ class ObjectNavEnv(EnvBase):
                                else float("inf"))
         self.scene_batch = self.scene_batch.write(torch.tensor([i]), [house])
         x, y, z = ep.start_position
+        row, col = grid.cell_of(x, y)
+        inside = 0 <= row < gy and 0 <= col < gx
+        if not inside or not grid.navigable[ep.floor_id, row, col] or abs(
+                float(grid.height[ep.floor_id, row, col]) - z) > 0.05:
+            raise ValueError(f"episode {ep.episode_id}: start_position={ep.start_position} is "
+                             f"not on navigable floor of floor_id={ep.floor_id} in {ep.scene_id}")
         self.pose_true[i] = torch.tensor([x, y, ep.start_yaw], device=dev)
         self.floor_z[i] = z
         self.storey[i] = ep.floor_id
@@ -222,7 +234,10 @@ class ObjectNavEnv(EnvBase):
         return out
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        action = tensordict.get(keys.ACTION).reshape(self.batch_size[0]).long()
+        action = tensordict.get(keys.ACTION).reshape(self.batch_size[0])
+        if action.is_floating_point() or action.dtype == torch.bool:
+            raise ValueError(f"action dtype {action.dtype}: actions must be integers in 0..3")
+        action = action.long()
         if bool(((action < 0) | (action >= NUM_ACTIONS)).any()):
             raise ValueError(f"action={action.tolist()}: every action must be in 0..3 "
                              "(0 stop, 1 forward, 2 left, 3 right)")
@@ -263,6 +278,19 @@ class ObjectNavEnv(EnvBase):
         out.set("truncated", self.ended[:, 1:2].clone())
         out.set("done", (self.ended[:, 0] | self.ended[:, 1])[:, None])
         return out
+
+    _STATE = ("pose_true", "floor_z", "storey", "goal", "steps", "path", "episode_index",
+              "ended", "stair_split", "origin", "navigable", "height", "field")
+
+    def to(self, device) -> ObjectNavEnv:
+        """Move the env, its simulator state and scene tensors to ``device``."""
+        super().to(device)
+        dev = torch.device(device)
+        for name in self._STATE:
+            setattr(self, name, getattr(self, name).to(dev))
+        self.scene_batch = self.scene_batch.to(dev)
+        self._noise = torch.Generator(device=dev).manual_seed(int(self._noise.initial_seed()))
+        return self
 
     def _set_seed(self, seed: int | None) -> None:
         seed = 0 if seed is None else int(seed)

@@ -66,6 +66,10 @@ class EpisodeSource:
                  sample: bool | None = None, episodes: list[Episode] | None = None):
         self.store = store or SceneStore()
         loaded = load_split(split) if episodes is None else None
+        if loaded and loaded.success_rule != self.store.success_rule:
+            raise ValueError(f"split={split!r} was made with success_rule="
+                             f"{loaded.success_rule!r}; the store uses "
+                             f"{self.store.success_rule!r}")
         self.split = split
         self.episodes = tuple(episodes) if episodes is not None else loaded.episodes
         self.scenes = sorted(loaded.scenes) if loaded else sorted({e.scene_id for e in

@@ -318,9 +318,9 @@ class Renderer:
 
     def _render(self, sb, pose, cam_z, storey):
         cam, st = self.camera, self.settings
-        k = min(st.candidates, sb.capacity)
         inv_slope = 1.0 / _slopes(cam, pose.device)  # (H, W)
         sb = visible_prims(sb, pose, cam)
+        k = min(st.candidates, sb.capacity)
         cand, count, first, rows = self._first(sb, pose, cam_z, storey, cam, k)
         best, kidx, cap = self._composite(*rows[:4], cam_z[:, None, None], inv_slope)
         prim, nx, ny = self._select(kidx, *rows[4:])
