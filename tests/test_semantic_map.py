@@ -1,0 +1,81 @@
+"""SemanticMap: a wall at a known distance lands on the right cells; invalid depth and
+partial resets behave; bad map sizes are refused."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+from tensordict import TensorDict
+
+from torchnav import keys
+from torchnav.categories import BACKGROUND, category_id
+from torchnav.perception.projection import camera_points
+from torchnav.perception.semantic_map import EXPLORED, LOCAL_MAP, OBSTACLE, SemanticMap
+from torchnav.sim.camera import Camera
+
+CAM = Camera(40, 30)
+
+
+def _frame(pose, depth=2.0, sem=BACKGROUND, b=None):
+    b = b or pose.shape[0]
+    return TensorDict({
+        keys.DEPTH: torch.full((b, CAM.height, CAM.width, 1), depth),
+        "semantic": torch.full((b, CAM.height, CAM.width), sem, dtype=torch.long),
+        keys.POSE: pose,
+    }, batch_size=[b])
+
+
+@pytest.mark.parametrize("yaw", [0.0, math.pi / 2, math.pi, -math.pi / 2, 0.7])
+def test_wall_lands_on_the_right_cells(yaw):
+    pose = torch.tensor([[3.0, -1.0, yaw]])
+    sm = SemanticMap(map_size=240, camera=CAM)
+    local = sm._reset(None, _frame(pose))[LOCAL_MAP][0]
+    obst = local[OBSTACLE].nonzero().numpy()
+    assert len(obst) > 10
+    # cell centres back to world coordinates: the wall plane is 2 m ahead along yaw
+    g_origin = sm.origin[0].numpy() + sm.window[0].flip(0).numpy() * 0.05
+    xy = g_origin + (obst[:, ::-1] + 0.5) * 0.05
+    ahead = (xy - [3.0, -1.0]) @ np.array([math.cos(yaw), math.sin(yaw)])
+    assert np.abs(ahead - 2.0).max() <= 0.05 * math.sqrt(2) + 1e-6
+    # the lateral extent matches the field of view at 2 m
+    side = (xy - [3.0, -1.0]) @ np.array([math.sin(yaw), -math.cos(yaw)])
+    half = 2.0 * (CAM.width / 2 - 0.5) / CAM.focal
+    assert abs(side.max() - half) < 0.1 and abs(side.min() + half) < 0.1
+    assert local[EXPLORED].sum() >= local[OBSTACLE].sum()
+
+
+def test_invalid_depth_is_not_an_obstacle():
+    pose = torch.tensor([[0.0, 0.0, 0.0]] * 4)
+    depth = torch.tensor([0.0, float("nan"), float("inf"), CAM.max_depth])
+    td = _frame(pose)
+    td[keys.DEPTH] = depth.view(4, 1, 1, 1).expand(4, CAM.height, CAM.width, 1).clone()
+    local = SemanticMap(camera=CAM)._reset(None, td)[LOCAL_MAP]
+    assert local[:, OBSTACLE].sum() == 0 and local[:, EXPLORED].sum() == 0
+
+
+def test_category_threshold_and_channel():
+    pose = torch.tensor([[0.0, 0.0, 0.0]])
+    local = SemanticMap(camera=CAM)._reset(None, _frame(pose, sem=category_id("bed")))[LOCAL_MAP]
+    assert local[0, 4 + category_id("bed")].sum() > 0
+    assert local[0, 4 + category_id("couch")].sum() == 0
+    pts, valid = camera_points(_frame(pose)[keys.DEPTH], pose, CAM)
+    assert valid.all() and torch.allclose(pts[..., 0], torch.full_like(pts[..., 0], 2.0))
+
+
+def test_partial_reset_clears_only_masked_envs():
+    pose = torch.tensor([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]])
+    sm = SemanticMap(camera=CAM)
+    sm._reset(None, _frame(pose))
+    before = sm.global_map[1].clone()
+    td = _frame(pose, depth=0.0)  # nothing seen in the fresh frame
+    sm._reset(TensorDict({"_reset": torch.tensor([[True], [False]])}, [2]), td)
+    assert sm.global_map[0, OBSTACLE].sum() == 0
+    assert torch.equal(sm.global_map[1, OBSTACLE], before[OBSTACLE])
+
+
+def test_bad_map_size():
+    with pytest.raises(ValueError, match="map_size"):
+        SemanticMap(map_size=241)
+    with pytest.raises(ValueError, match="map_size"):
+        SemanticMap(map_size=120)

@@ -1,0 +1,1 @@
+"""Perception: projection of depth and semantics into the top-down semantic map."""
