@@ -95,6 +95,9 @@ def main() -> None:
     malloc = "glibc default" if args.default_malloc or not keep_freed_memory() else \
         "mallopt: no mmap, no trim"
     torch.set_num_threads(min(2, os.cpu_count() or 1))
+    # every (batch, resolution) is a new shape: keep them all compiled instead of
+    # letting dynamo fall back to eager after its default of 8 recompilations
+    torch._dynamo.config.cache_size_limit = 64
     store = SceneStore()
     scenes = sorted(load_split("val").scenes)
     rows = []
