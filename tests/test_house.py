@@ -97,7 +97,7 @@ def test_two_storey_stairs_connect_floors():
     g = nav_grid(h)
     assert h.num_storeys == 2 and len(h.holes) == 1
     steps = [z1 for w, z1 in zip(h.primitives.walkable, h.primitives.z[:, 1], strict=True)
-             if w and 0.0 < z1 < 3.0 + 1e-9 and z1 not in (0.0,)]
+             if w and 0.0 < z1 < 3.0 + 1e-9]
     assert np.allclose(np.diff(sorted(set(np.round(steps, 6)))), 3.0 / 16)
     shared = g.navigable[0] & g.navigable[1] & np.isclose(g.height[0], g.height[1])
     assert shared.sum() > 50  # stair cells belong to both storeys

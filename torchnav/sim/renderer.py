@@ -75,23 +75,29 @@ def _slopes(camera: Camera, device) -> torch.Tensor:
     return (dv[:, None] / torch.sqrt(f * f + du * du)[None, :]).float()
 
 
+def _slab(x0, y0, x1, y1, ox, oy, dx, dy):
+    """2-D slab test of rays (origin ox, oy; direction dx, dy) against axis-aligned
+    rectangles; returns entry and exit distances and whether entry is on an x face."""
+    sdx = torch.where(dx.abs() < 1e-12, torch.full_like(dx, 1e-12), dx)
+    sdy = torch.where(dy.abs() < 1e-12, torch.full_like(dy, 1e-12), dy)
+    ix, iy = 1.0 / sdx, 1.0 / sdy
+    ax, bx = (x0 - ox) * ix, (x1 - ox) * ix
+    ay, by = (y0 - oy) * iy, (y1 - oy) * iy
+    txn, txf = torch.minimum(ax, bx), torch.maximum(ax, bx)
+    tyn, tyf = torch.minimum(ay, by), torch.maximum(ay, by)
+    return torch.maximum(txn, tyn), torch.minimum(txf, tyf), txn > tyn
+
+
 def footprint_intervals(sb: SceneBatch, ox, oy, dx, dy):
     """Return t_in, t_out (B, W, P) of each column ray vs each footprint and entry normals."""
     cx, cy = sb.box[..., 0][:, None], sb.box[..., 1][:, None]
     hx, hy = sb.box[..., 2][:, None], sb.box[..., 3][:, None]
     ox, oy = ox[:, None, None], oy[:, None, None]
     dx, dy = dx[..., None], dy[..., None]
-    sdx = torch.where(dx.abs() < 1e-12, torch.full_like(dx, 1e-12), dx)
-    sdy = torch.where(dy.abs() < 1e-12, torch.full_like(dy, 1e-12), dy)
-    ix, iy = 1.0 / sdx, 1.0 / sdy
-    ax, bx = (cx - hx - ox) * ix, (cx + hx - ox) * ix
-    ay, by = (cy - hy - oy) * iy, (cy + hy - oy) * iy
-    txn, txf = torch.minimum(ax, bx), torch.maximum(ax, bx)
-    tyn, tyf = torch.minimum(ay, by), torch.maximum(ay, by)
-    b_in, b_out = torch.maximum(txn, tyn), torch.minimum(txf, tyf)
-    xface = txn > tyn
-    bnx = torch.where(xface, -torch.sign(sdx), torch.zeros_like(b_in))
-    bny = torch.where(xface, torch.zeros_like(b_in), -torch.sign(sdy))
+    b_in, b_out, xface = _slab(cx - hx, cy - hy, cx + hx, cy + hy, ox, oy, dx, dy)
+    zero = torch.zeros_like(b_in)
+    bnx = torch.where(xface, -torch.sign(dx).expand_as(b_in), zero)
+    bny = torch.where(xface, zero, -torch.sign(dy).expand_as(b_in))
     # cylinders
     px, py = ox - cx, oy - cy
     b = px * dx + py * dy
@@ -108,15 +114,10 @@ def footprint_intervals(sb: SceneBatch, ox, oy, dx, dy):
 
 def _hole_columns(sb: SceneBatch, ox, oy, dx, dy) -> torch.Tensor:
     """Return (B, W) True where a column ray crosses a stairwell opening."""
-    h = sb.holes
-    ox, oy = ox[:, None, None], oy[:, None, None]
-    sdx = torch.where(dx.abs() < 1e-12, torch.full_like(dx, 1e-12), dx)[..., None]
-    sdy = torch.where(dy.abs() < 1e-12, torch.full_like(dy, 1e-12), dy)[..., None]
-    ax, bx = (h[..., 0][:, None] - ox) / sdx, (h[..., 2][:, None] - ox) / sdx
-    ay, by = (h[..., 1][:, None] - oy) / sdy, (h[..., 3][:, None] - oy) / sdy
-    t_in = torch.maximum(torch.minimum(ax, bx), torch.minimum(ay, by))
-    t_out = torch.minimum(torch.maximum(ax, bx), torch.maximum(ay, by))
-    valid = (h[..., 0] < h[..., 2])[:, None]
+    h = sb.holes[:, None]  # (B, 1, MAX_HOLES, 4)
+    t_in, t_out, _ = _slab(h[..., 0], h[..., 1], h[..., 2], h[..., 3], ox[:, None, None],
+                           oy[:, None, None], dx[..., None], dy[..., None])
+    valid = h[..., 0] < h[..., 2]
     return (valid & (t_in <= t_out) & (t_out > 0)).any(-1)
 
 
