@@ -23,3 +23,12 @@ RGB = "rgb"  # (H, W, 3) uint8
 DEPTH = "depth"  # (H, W, 1) float32, metres
 SEMANTIC_GT = "semantic_gt"  # (H, W) int64, ids of torchnav.categories
 INSTANCE_GT = "instance_gt"  # (H, W) int64, 0 = no object
+# written by the perception stage
+SEMANTIC = "semantic"  # (H, W) int64 category id per pixel (Detect)
+LOCAL_MAP = "local_map"  # (4 + 16, M, M) float32 (SemanticMap)
+MAP_ORIGIN = "local_map_origin"  # (2,) float32: world x, y of local map cell (0, 0)'s corner
+# written by the navigation stage
+GOAL = "goal"  # (2,) float32 in [0, 1]^2: long-term goal as (row, col) fraction of local_map
+GOAL_WORLD = "goal_world"  # (2,) float32: the long-term goal in world x, y (m)
+GOAL_DISTANCE = "goal_distance"  # () float32: planner's map distance (m) to its goal, inf
+MACRO_STEPS = "macro_steps"  # () int64: low-level steps executed in the last macro step

@@ -1,33 +1,37 @@
-"""Episode runner: drive a batched env with a policy and record per-episode traces.
+"""Episode runner: drive a batched env with a policy and collect per-episode records.
 
-Each env writes its distance-to-goal and path length into a (B, max_steps + 1) trace
-buffer indexed by its step counter, so the loop has no Python work per env and step;
-finished episodes are copied out once, when they end.
+The env is an ObjectNavEnv or a TransformedEnv chain over one, stepped at low level
+(one action per step) or by ``MacroStep`` (one long-term goal per step). Traces come
+from the chain's :class:`TraceRecorder` (one is appended if the chain has none), so the
+loop does no Python work per env and step; finished episodes are copied out once.
 
 >>> from torchnav.sim.env import ObjectNavEnv
 >>> from torchnav.nav.oracle import GeodesicOracle
 >>> env = ObjectNavEnv("val_mini", num_envs=2)
 >>> recs = run_episodes(env, GeodesicOracle(env), num_episodes=2, progress=False)
->>> len(recs), all(r.success for r in recs)
-(2, True)
+>>> len(recs), all(r.success for r in recs), recs[0].failure
+(2, True, 'success')
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import torch
 from tensordict import TensorDictBase
+from torchrl.envs import Compose, TransformedEnv
 from tqdm import tqdm
 
 from torchnav import keys
+from torchnav.eval.failures import failure_mode
 from torchnav.eval.metrics import EpisodeTrace
+from torchnav.eval.trace_recorder import TraceRecorder
 
 
 @dataclass(frozen=True)
 class EpisodeRecord:
-    """The trace of one finished episode."""
+    """The trace and outcome of one finished episode."""
 
     episode_index: int
     episode_id: str
@@ -37,10 +41,19 @@ class EpisodeRecord:
     success: bool
     distance: torch.Tensor  # (T + 1,) after each step, index 0 at the start
     path_length: torch.Tensor  # (T + 1,)
+    stopped: bool = False  # the agent called stop
+    goal_seen: bool | None = None  # the goal category reached the map (None: no map)
+    wrong_floor: bool = False  # ended on another storey than the episode's
 
     @property
     def num_steps(self) -> int:
         return int(self.distance.shape[0]) - 1
+
+    @property
+    def failure(self) -> str:
+        """What the episode's end looked like (see :func:`failure_mode`)."""
+        return failure_mode(self.success, self.stopped, self.wrong_floor, self.goal_seen,
+                            self.path_length)
 
 
 def traces(records: list[EpisodeRecord]) -> EpisodeTrace:
@@ -50,59 +63,59 @@ def traces(records: list[EpisodeRecord]) -> EpisodeTrace:
         [r.success for r in records], [r.geodesic_distance for r in records])
 
 
-def run_episodes(env, policy: Callable[[TensorDictBase], TensorDictBase], num_episodes: int,
-                 progress: bool = True, skip: set[int] | None = None) -> list[EpisodeRecord]:
-    """Run ``policy`` until ``num_episodes`` distinct episode indices have finished.
+def _recorder(env) -> tuple[object, TraceRecorder]:
+    chain = getattr(env, "transform", None)
+    items = list(chain) if isinstance(chain, Compose) else [chain]
+    found = [t for t in items if isinstance(t, TraceRecorder)]
+    if found:
+        return env, found[0]
+    rec = TraceRecorder()
+    return TransformedEnv(env, rec), rec
 
-    ``env`` is an ObjectNavEnv or a TransformedEnv over one; ``skip`` holds episode
-    indices already done (a resumed run), which are run but not returned twice.
+
+def iter_episodes(env, policy: Callable[[TensorDictBase], TensorDictBase],
+                  num_episodes: int, progress: bool = True) -> Iterator[EpisodeRecord]:
+    """Yield each finished episode's record as soon as it ends, ``num_episodes`` in all.
+
+    Episode indices in the source's ``skip`` set (a resumed run) are not handed out.
     """
     base = getattr(env, "base_env", env)
     if not base.source.sample:
-        left = len(set(range(len(base.source))) - set(skip or ()))
+        left = len(set(range(len(base.source))) - base.source.skip)
         if num_episodes > left:
             raise ValueError(f"num_episodes={num_episodes} but the split has only {left} "
                              "episodes left to run")
+    env, rec = _recorder(env)
     n = base.batch_size[0]
-    t_max = base.max_steps + 1
-    dist = torch.zeros(n, t_max, device=base.device)
-    path = torch.zeros(n, t_max, device=base.device)
-    rows = torch.arange(n, device=base.device)
-    done_ids: set[int] = set(skip or ())
-    out: list[EpisodeRecord] = []
+    done_ids: set[int] = set()
     bar = tqdm(total=num_episodes, disable=not progress, desc="episodes")
     td = env.reset()
-
-    def record_start(td, mask):
-        dist[mask, 0] = td[keys.DISTANCE_TO_GOAL][mask]
-        path[mask, 0] = 0.0
-
-    record_start(td, torch.ones(n, dtype=torch.bool, device=base.device))
-    while len(out) < num_episodes:
-        td = policy(td)
-        nxt = env.step(td)["next"]
-        steps = nxt[keys.EPISODE_STEPS].clamp_max(t_max - 1)
-        dist[rows, steps] = nxt[keys.DISTANCE_TO_GOAL]
-        path[rows, steps] = nxt[keys.PATH_LENGTH]
+    while len(done_ids) < num_episodes:
+        nxt = env.step(policy(td))["next"]
         done = nxt["done"].view(n)
         if not bool(done.any()):
             td = nxt
             continue
         for i in torch.nonzero(done).view(-1).tolist():
             index = int(nxt[keys.EPISODE_INDEX][i])
-            if index in done_ids or len(out) >= num_episodes:
+            if index in done_ids or len(done_ids) >= num_episodes:
                 continue
             done_ids.add(index)
             ep = base.episodes[i]
-            t = int(steps[i])
-            out.append(EpisodeRecord(index, ep.episode_id, ep.scene_id, ep.object_category,
-                                     ep.geodesic_distance, bool(nxt[keys.SUCCESS][i]),
-                                     dist[i, : t + 1].cpu().clone(),
-                                     path[i, : t + 1].cpu().clone()))
+            t = int(nxt[keys.EPISODE_STEPS][i].clamp_max(base.max_steps))
+            yield EpisodeRecord(
+                index, ep.episode_id, ep.scene_id, ep.object_category, ep.geodesic_distance,
+                bool(nxt[keys.SUCCESS][i]), rec.distance[i, : t + 1].cpu().clone(),
+                rec.path[i, : t + 1].cpu().clone(), stopped=bool(nxt["terminated"][i]),
+                goal_seen=bool(rec.seen[i]) if keys.LOCAL_MAP in nxt else None,
+                wrong_floor=int(nxt[keys.STOREY][i]) != ep.floor_id)
             bar.update(1)
-        reset_td = nxt.clone().set("_reset", done[:, None].clone())
-        fresh = env.reset(reset_td)
-        td = fresh
-        record_start(fresh, done)
+        td = env.reset(nxt.clone().set("_reset", done[:, None].clone()))
     bar.close()
-    return sorted(out, key=lambda r: r.episode_index)
+
+
+def run_episodes(env, policy: Callable[[TensorDictBase], TensorDictBase], num_episodes: int,
+                 progress: bool = True) -> list[EpisodeRecord]:
+    """Return the records of ``num_episodes`` episodes, sorted by episode index."""
+    return sorted(iter_episodes(env, policy, num_episodes, progress),
+                  key=lambda r: r.episode_index)

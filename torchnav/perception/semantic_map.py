@@ -5,7 +5,8 @@ Channels (``4 + 16``): obstacle, explored, current location, past locations, the
 obstacles (>= 1 point per cell), any valid point marks the cell explored (>= 1) and a
 category needs >= 5 points in a cell. Frames are accumulated (max) into a global map
 of ``2 M`` cells centred on the agent's start; ``local_map`` is the M x M window,
-re-centred on the agent every ``recentre_every`` steps (one goal step). All per-env
+re-centred on the agent every ``recentre_every`` steps (one goal step); ``local_map_origin``
+is the world (x, y) of its cell (0, 0) corner (rows grow with y, columns with x). All per-env
 state lives in buffers and is reset with a mask. Map augmentation is not part of
 this module yet.
 
@@ -24,7 +25,7 @@ import math
 
 import torch
 from tensordict import TensorDictBase
-from torchrl.data import Bounded, Composite
+from torchrl.data import Bounded, Composite, Unbounded
 from torchrl.envs.transforms import Transform
 
 from torchnav import keys
@@ -32,7 +33,7 @@ from torchnav.categories import NUM_SEMANTIC_CHANNELS
 from torchnav.perception.projection import camera_points, cell_counts
 from torchnav.sim.camera import Camera
 
-LOCAL_MAP = "local_map"
+LOCAL_MAP = keys.LOCAL_MAP
 NUM_MAP_CHANNELS = 4 + NUM_SEMANTIC_CHANNELS
 OBSTACLE, EXPLORED, CURRENT, PAST = 0, 1, 2, 3
 
@@ -105,7 +106,19 @@ class SemanticMap(Transform):
         wc = (self.window[:, 1, None] + torch.arange(self.m, device=dev))[:, None, :]
         idx = (wr * g + wc).view(b, 1, -1).expand(-1, NUM_MAP_CHANNELS, -1)
         td.set(LOCAL_MAP, gm.gather(2, idx).view(b, NUM_MAP_CHANNELS, self.m, self.m))
-        return td
+        return td.set(keys.MAP_ORIGIN, self.window_origin())
+
+    def window_origin(self) -> torch.Tensor:
+        """Return (B, 2) world x, y of the local window's cell (0, 0) corner."""
+        return self.origin + self.window.flip(-1).float() * self.res
+
+    def clear(self, mask: torch.Tensor, xy: torch.Tensor) -> None:
+        """Start a fresh map, centred on ``xy`` (B, 2), for the envs in ``mask`` (B,)."""
+        self.global_map[mask] = 0.0
+        centre = xy - self.m * self.res  # the agent sits in the global map's middle
+        self.origin = torch.where(mask[:, None], centre, self.origin)
+        self.steps = torch.where(mask, 0, self.steps)
+        self._recentre(mask, xy)
 
     def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
         return self._update(next_tensordict)
@@ -118,15 +131,12 @@ class SemanticMap(Transform):
         mask = torch.ones(b, dtype=torch.bool, device=pose.device)
         if tensordict is not None and "_reset" in tensordict:
             mask = tensordict["_reset"].reshape(b)
-        self.global_map[mask] = 0.0
-        centre = pose[:, :2] - self.m * self.res  # the start sits in the global map's middle
-        self.origin = torch.where(mask[:, None], centre, self.origin)
-        self.steps = torch.where(mask, 0, self.steps)
-        self._recentre(mask, pose[:, :2])
+        self.clear(mask, pose[:, :2])
         return self._update(tensordict_reset)
 
     def transform_observation_spec(self, observation_spec: Composite) -> Composite:
         b = observation_spec.shape
         observation_spec[LOCAL_MAP] = Bounded(0.0, 1.0, (*b, NUM_MAP_CHANNELS, self.m, self.m),
                                               device=observation_spec.device)
+        observation_spec[keys.MAP_ORIGIN] = Unbounded((*b, 2), device=observation_spec.device)
         return observation_spec

@@ -77,6 +77,7 @@ class EpisodeSource:
         self.sample = (split == "train") if sample is None else sample
         if not self.sample and not self.episodes:
             raise ValueError(f"split={split!r} has no episodes; use sample=True")
+        self.skip: set[int] = set()  # split indices done by an earlier, resumed run
         self.seed(seed)
 
     def seed(self, seed: int) -> None:
@@ -92,7 +93,13 @@ class EpisodeSource:
         i = self.counter
         self.counter += 1
         if not self.sample:
-            return i % len(self.episodes), self.episodes[i % len(self.episodes)]
+            n = len(self.episodes)
+            if len(self.skip) >= n:
+                raise ValueError(f"skip holds all {n} episodes of split={self.split!r}")
+            while i % n in self.skip:
+                i = self.counter
+                self.counter += 1
+            return i % n, self.episodes[i % n]
         while True:
             sid = self.scenes[int(self.rng.integers(len(self.scenes)))]
             ep = sample_episode(self.store, sid, self.rng, f"{self.split}-{i}")

@@ -1,0 +1,1 @@
+"""Test-time enhancements: untrap helper, dynamic goal selection, remapping mask."""

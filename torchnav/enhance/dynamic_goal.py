@@ -1,0 +1,72 @@
+"""``DynamicGoalSelection``: hold the current goal until it is reached or unreachable.
+
+The policy's latest proposal (``goal_world`` written once per high-level step) goes
+into a goal collector; the goal handed to the planner switches to the collected one
+only when the planner's distance to the current goal (``goal_distance``) is below
+``reached`` metres, or has been infinite (no path in the map) or above
+``unreachable`` metres for ``patience`` consecutive low-level steps. An inverse
+transform: put it after ``LocalPlanner`` in the Compose so it runs before the planner.
+
+>>> import torch
+>>> from tensordict import TensorDict
+>>> dgs = DynamicGoalSelection(patience=2)
+>>> td = lambda g, d: TensorDict({"goal_world": torch.tensor([g]),
+...                               "goal_distance": torch.tensor([d])}, [1])
+>>> dgs.inv(td([1.0, 1.0], float("inf")))["goal_world"].tolist()  # first goal: taken
+[[1.0, 1.0]]
+>>> dgs.inv(td([5.0, 5.0], 3.0))["goal_world"].tolist()  # on the way: kept
+[[1.0, 1.0]]
+>>> dgs.inv(td([5.0, 5.0], 0.2))["goal_world"].tolist()  # reached: switch
+[[5.0, 5.0]]
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from tensordict import TensorDictBase
+from torchrl.envs.transforms import Transform
+
+from torchnav import keys
+
+
+class DynamicGoalSelection(Transform):
+    """Goal collector with reached/unreachable switching; see the module doc."""
+
+    def __init__(self, reached: float = 0.5, unreachable: float = math.inf, patience: int = 10):
+        if patience < 1 or reached < 0:
+            raise ValueError(f"patience={patience} must be >= 1 and reached={reached} >= 0")
+        super().__init__(in_keys_inv=[keys.GOAL_WORLD], out_keys_inv=[keys.GOAL_WORLD])
+        self.reached, self.unreachable, self.patience = reached, unreachable, patience
+        self.state: dict[str, torch.Tensor] = {}
+
+    def _ensure(self, b: int, device) -> None:
+        if not self.state or self.state["held"].shape[0] != b:
+            self.state = {"goal": torch.zeros(b, 2, device=device),
+                          "held": torch.zeros(b, dtype=torch.bool, device=device),
+                          "bad": torch.zeros(b, dtype=torch.long, device=device)}
+
+    def _inv_call(self, td: TensorDictBase) -> TensorDictBase:
+        proposal = td[keys.GOAL_WORLD]
+        self._ensure(proposal.shape[0], proposal.device)
+        s = self.state
+        d = td.get(keys.GOAL_DISTANCE, torch.full(proposal.shape[:1], math.inf,
+                                                  device=proposal.device)).reshape(-1)
+        bad = ~torch.isfinite(d) | (d > self.unreachable)
+        s["bad"] = torch.where(bad & s["held"], s["bad"] + 1, 0)
+        switch = ~s["held"] | (d < self.reached) | (s["bad"] >= self.patience)
+        s["goal"] = torch.where(switch[:, None], proposal, s["goal"])
+        s["bad"] = torch.where(switch, 0, s["bad"])
+        s["held"] = torch.ones_like(s["held"])
+        return td.set(keys.GOAL_WORLD, s["goal"].clone())
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase
+               ) -> TensorDictBase:
+        b = tensordict_reset.batch_size[0]
+        self._ensure(b, tensordict_reset.device)
+        if tensordict is not None and "_reset" in tensordict:
+            self.state["held"] &= ~tensordict["_reset"].reshape(-1)
+        else:
+            self.state["held"][:] = False
+        return tensordict_reset

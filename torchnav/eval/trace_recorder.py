@@ -1,0 +1,67 @@
+"""``TraceRecorder``: per-low-level-step episode traces, written inside the env chain.
+
+Each env writes its distance to the goal's success region and its path length into a
+(B, max_steps + 1) buffer at its step counter, and remembers whether the goal category
+has appeared in its semantic map (when the chain has one). Inside a ``MacroStep``
+chain it runs every low-level step, so the runner gets full traces for the dynamic
+metrics even though it only sees every 25th step. No Python work per env and step.
+
+>>> from torchrl.envs import TransformedEnv
+>>> from torchnav.sim.env import ObjectNavEnv
+>>> rec = TraceRecorder()
+>>> env = TransformedEnv(ObjectNavEnv("val_mini", max_steps=10), rec)
+>>> _ = env.rollout(3)
+>>> rec.path.shape, bool(rec.distance[0, 0] > 0)
+(torch.Size([1, 11]), True)
+"""
+
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDictBase
+from torchrl.envs.transforms import Transform
+
+from torchnav import keys
+from torchnav.categories import GOAL_CATEGORIES
+
+
+class TraceRecorder(Transform):
+    """Record distance and path length per step, and whether the goal was mapped."""
+
+    def __init__(self):
+        super().__init__(in_keys=[keys.DISTANCE_TO_GOAL, keys.PATH_LENGTH], out_keys=[])
+        self.distance: torch.Tensor | None = None
+        self.path: torch.Tensor | None = None
+        self.seen: torch.Tensor | None = None
+
+    def _record(self, td: TensorDictBase, mask: torch.Tensor | None) -> None:
+        base = self.parent.base_env
+        b, t_max = base.batch_size[0], base.max_steps + 1
+        dev = td.device
+        if self.distance is None or self.distance.shape != (b, t_max):
+            self.distance = torch.zeros(b, t_max, device=dev)
+            self.path = torch.zeros(b, t_max, device=dev)
+            self.seen = torch.zeros(b, dtype=torch.bool, device=dev)
+        rows = torch.arange(b, device=dev)
+        steps = td[keys.EPISODE_STEPS].clamp_max(t_max - 1)
+        if mask is not None:
+            self.seen &= ~mask
+        self.distance[rows, steps] = td[keys.DISTANCE_TO_GOAL]
+        self.path[rows, steps] = td[keys.PATH_LENGTH]
+        if keys.LOCAL_MAP in td:
+            ids = torch.tensor(GOAL_CATEGORIES, device=dev)[td[keys.GOAL_CATEGORY]]
+            cat = td[keys.LOCAL_MAP][rows, 4 + ids]
+            self.seen |= cat.flatten(1).amax(1) > 0
+
+    def _call(self, next_td: TensorDictBase) -> TensorDictBase:
+        self._record(next_td, None)
+        return next_td
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase
+               ) -> TensorDictBase:
+        b = tensordict_reset.batch_size[0]
+        mask = torch.ones(b, dtype=torch.bool, device=tensordict_reset.device)
+        if tensordict is not None and "_reset" in tensordict:
+            mask = tensordict["_reset"].reshape(b)
+        self._record(tensordict_reset, mask)
+        return tensordict_reset

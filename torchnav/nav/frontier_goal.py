@@ -1,0 +1,124 @@
+"""``FrontierGoal``: FSE-style frontier goals with ``default``/``nearest``/``farthest`` selection.
+
+Frontier cells are the edge of the largest explored free region (explored, not
+obstacle; 4-connected) next to unexplored space, minus obstacles dilated by
+``obstacle_dilation`` cells. They are grouped into 8-connected clusters; clusters of
+more than ``min_cells`` cells whose centroid lies within ``band`` metres of the agent
+are candidates. ``default`` picks the largest cluster (FSE), ``nearest`` / ``farthest``
+the one whose centroid is nearest / farthest. The goal is the cluster cell closest to
+its centroid. Cells on the window's edge count as next to unknown space (the house
+goes on beyond the local window). Without a candidate (say the first frame shows only
+a wall) the goal is ``fallback`` metres behind the agent.
+
+Labelling uses scipy.ndimage on the CPU, once per high-level step for the whole batch
+(the envs are planes of one 3-D array that are not connected to each other).
+
+>>> import torch
+>>> from tensordict import TensorDict
+>>> lm = torch.zeros(1, 20, 40, 40)
+>>> lm[0, 1, 10:30, 5:20] = 1  # explored free block: its frontier is its edge
+>>> td = TensorDict({"local_map": lm, "pose": torch.tensor([[0.6, 1.0, 0.0]]),
+...                  "local_map_origin": torch.zeros(1, 2)}, [1])
+>>> goal = FrontierGoal(band=(0.0, 100.0))(td)["goal"][0]
+>>> bool(goal[0] >= 0.25 and goal[0] <= 0.75 and goal[1] >= 0.1 and goal[1] <= 0.5)
+True
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from scipy import ndimage
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+
+from torchnav import keys
+from torchnav.nav.local_planner import disk_dilation
+from torchnav.perception.semantic_map import EXPLORED, OBSTACLE
+
+SELECTIONS = ("default", "nearest", "farthest")
+_PLANE4 = np.array([[[0, 0, 0], [0, 0, 0], [0, 0, 0]],
+                    [[0, 1, 0], [1, 1, 1], [0, 1, 0]],
+                    [[0, 0, 0], [0, 0, 0], [0, 0, 0]]], bool)
+_PLANE8 = np.zeros((3, 3, 3), bool)
+_PLANE8[1] = True
+
+
+def _largest_per_plane(labels: np.ndarray, n: int) -> np.ndarray:
+    """Return (B,) the largest label of each plane of (B, M, M) ``labels`` (0: none)."""
+    sizes = np.bincount(labels.ravel(), minlength=n + 1)
+    plane = np.zeros(n + 1, np.int64)
+    plane[labels.ravel()] = np.repeat(np.arange(labels.shape[0]), labels[0].size)
+    sizes[0] = 0
+    best = np.zeros(labels.shape[0], np.int64)
+    order = np.lexsort((sizes, plane))  # by plane, then size: last of a plane is largest
+    best[plane[order]] = order
+    return np.where(sizes[best] > 0, best, 0)
+
+
+def frontier_map(local_map: torch.Tensor, obstacle_dilation: int = 2) -> torch.Tensor:
+    """Return (B, M, M) bool frontier cells of a (B, C, M, M) semantic map."""
+    explored = local_map[:, EXPLORED] > 0
+    obstacle = local_map[:, OBSTACLE] > 0
+    free = (explored & ~obstacle).cpu().numpy()
+    labels, n = ndimage.label(free, structure=_PLANE4)
+    best = _largest_per_plane(labels, n)
+    region = torch.from_numpy((labels == best[:, None, None]) & (best[:, None, None] > 0))
+    region = region.to(local_map.device)
+    unknown = F.pad(~explored, (1, 1, 1, 1), value=True)  # beyond the window: unknown
+    next_to_unknown = disk_dilation(unknown, 1)[:, 1:-1, 1:-1]
+    return region & next_to_unknown & ~disk_dilation(obstacle, obstacle_dilation)
+
+
+class FrontierGoal(TensorDictModuleBase):
+    """Frontier goal policy; see the module doc."""
+
+    def __init__(self, selection: str = "default", min_cells: int = 4,
+                 band: tuple[float, float] = (1.0, 1e9), obstacle_dilation: int = 2,
+                 fallback: float = 3.0, resolution: float = 0.05):
+        super().__init__()
+        if selection not in SELECTIONS:
+            raise ValueError(f"selection={selection!r}; allowed: {list(SELECTIONS)}")
+        self.in_keys = [keys.LOCAL_MAP, keys.POSE, keys.MAP_ORIGIN]
+        self.out_keys = [keys.GOAL]
+        self.selection, self.min_cells, self.band = selection, min_cells, band
+        self.obstacle_dilation, self.fallback, self.res = obstacle_dilation, fallback, resolution
+
+    def forward(self, td: TensorDictBase) -> TensorDictBase:
+        lm, pose, origin = td[keys.LOCAL_MAP], td[keys.POSE], td[keys.MAP_ORIGIN]
+        b, _, m, _ = lm.shape
+        front = frontier_map(lm, self.obstacle_dilation).cpu().numpy()
+        labels, n = ndimage.label(front, structure=_PLANE8)
+        flat = labels.ravel()
+        sizes = np.bincount(flat, minlength=n + 1).astype(np.float64)
+        rr, cc = np.meshgrid(np.arange(m), np.arange(m), indexing="ij")
+        rr = np.broadcast_to(rr, labels.shape).ravel()
+        cc = np.broadcast_to(cc, labels.shape).ravel()
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cen_r = np.bincount(flat, rr, n + 1) / sizes
+            cen_c = np.bincount(flat, cc, n + 1) / sizes
+        plane = np.zeros(n + 1, np.int64)
+        plane[flat] = np.repeat(np.arange(b), m * m)
+        agent = ((pose[:, :2] - origin) / self.res).flip(-1).cpu().numpy()  # (row, col)
+        dist = np.hypot(cen_r - agent[plane, 0], cen_c - agent[plane, 1]) * self.res
+        ok = (sizes > self.min_cells) & (dist >= self.band[0]) & (dist <= self.band[1])
+        ok[0] = False
+        score = {"default": sizes, "nearest": -dist, "farthest": dist}[self.selection]
+        score = np.where(ok, score, -np.inf)
+        best = np.full(b, -1)
+        top = np.full(b, -np.inf)
+        for lab in np.flatnonzero(ok):  # candidate clusters (tens), not pixels or envs
+            if score[lab] > top[plane[lab]]:
+                top[plane[lab]], best[plane[lab]] = score[lab], lab
+        goal = np.empty((b, 2))
+        for_env = best >= 0
+        d2 = (rr - cen_r[labels.ravel()]) ** 2 + (cc - cen_c[labels.ravel()]) ** 2
+        d2 = np.where(flat == np.repeat(np.maximum(best, 0), m * m), d2, np.inf).reshape(b, -1)
+        cell = d2.argmin(1)
+        goal[:, 0], goal[:, 1] = cell // m, cell % m
+        yaw = pose[:, 2].cpu().numpy()
+        behind = agent - self.fallback / self.res * np.stack([np.sin(yaw), np.cos(yaw)], -1)
+        goal = np.where(for_env[:, None], goal, np.clip(behind, 0, m - 1))
+        frac = torch.from_numpy((goal + 0.5) / m).float().to(lm.device)
+        return td.set(keys.GOAL, frac.clamp(0.0, 1.0))

@@ -1,0 +1,297 @@
+"""``LocalPlanner``: long-term goal + semantic map -> low-level action (SemExp's planner).
+
+An inverse transform: before every low-level step it turns the goal held in
+``goal_world`` into one of the four actions. Per step and env (all batched):
+
+- traversable cells: the obstacle channel dilated by ``obstacle_dilation`` (a disk of
+  15 cm), minus the collision map, plus visited cells and the agent's 3 x 3 cells;
+  unexplored space counts as free;
+- goal cells: the goal category's map cells dilated by ``goal_dilation`` (50 cm) once
+  the category is in the map, otherwise the long-term goal's cell;
+- a distance field from the goal cells (:func:`distance_fields`), the short-term goal
+  = the cell of least distance within ``stg_radius`` (25 cm) of the agent, then turn
+  towards it if the heading error exceeds ``turn_threshold_deg`` (15) or else forward;
+- stop once the goal category is mapped and the agent is within ``stop_distance``
+  (25 cm) of its goal cells.
+
+A forward step that moved less than ``collision_threshold`` (0.20 m) marks cells ahead
+of the agent in the collision map (SemExp's widening box). Replanning every step is
+the hot spot of the whole system, so with ``replan="lazy"`` the field is reused until
+it may be wrong for the agent: the goal cells or the map window changed, or a cell
+whose traversability changed could lie on a shortest path from the agent (its
+Euclidean distance to the agent plus its field value, minus the slack, is below the
+agent's field value). Blocking a cell off every shortest path leaves the agent's
+distance and best short-term goal unchanged, so the lazy planner takes the same
+steps as ``replan="always"`` up to the slack; ``tests/test_local_planner.py`` checks
+the path lengths agree within 5%.
+
+Writes ``action`` (inverse) and, after the step, ``goal_distance``: the planned map
+distance (m) from the agent to its goal cells (inf if unreachable).
+
+>>> from torchrl.envs import TransformedEnv, Compose
+>>> from torchnav.sim.env import ObjectNavEnv
+>>> from torchnav.sim.render_rgbd import RenderRGBD
+>>> from torchnav.perception.semantic_map import SemanticMap
+>>> env = TransformedEnv(ObjectNavEnv("val_mini", num_envs=2), Compose(
+...     RenderRGBD(), SemanticMap(semantic_key="semantic_gt"), LocalPlanner()))
+>>> td = env.reset()
+>>> td = env.step(td.set("goal_world", td["pose"][:, :2] + 3.0))
+>>> bool(td["next", "goal_distance"].isfinite().all())  # planned a path for both envs
+True
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+import torch.nn.functional as F
+from tensordict import TensorDictBase
+from torchrl.data import Composite, Unbounded
+from torchrl.envs.transforms import Transform
+
+from torchnav import keys
+from torchnav.categories import GOAL_CATEGORIES
+from torchnav.nav.grid_distance import distance_fields
+from torchnav.perception.semantic_map import OBSTACLE, PAST
+from torchnav.sim.env import FORWARD, LEFT, RIGHT, STOP
+
+REPLAN = ("lazy", "always")
+
+
+def disk_dilation(mask: torch.Tensor, radius: int) -> torch.Tensor:
+    """Return (B, M, M) ``mask`` dilated by a disk of ``radius`` cells (0: unchanged)."""
+    if radius <= 0:
+        return mask
+    k = torch.arange(-radius, radius + 1, device=mask.device)
+    disk = ((k[:, None] ** 2 + k[None, :] ** 2) <= radius * radius + radius).float()
+    out = F.conv2d(mask[:, None].float(), disk[None, None], padding=radius)
+    return out[:, 0] > 0.5
+
+
+def heading_action(delta: torch.Tensor, yaw: torch.Tensor, threshold: float) -> torch.Tensor:
+    """Return LEFT/RIGHT/FORWARD (B,) for heading towards world offsets ``delta`` (B, 2)."""
+    err = torch.atan2(delta[:, 1], delta[:, 0]) - yaw
+    err = torch.atan2(torch.sin(err), torch.cos(err))
+    return torch.where(err > threshold, LEFT, torch.where(err < -threshold, RIGHT, FORWARD))
+
+
+class LocalPlanner(Transform):
+    """Batched SemExp-style local planner with lazy exact replanning; see the module doc."""
+
+    def __init__(self, resolution: float = 0.05, obstacle_dilation: float = 0.15,
+                 goal_dilation: float = 0.5, stg_radius: float = 0.25,
+                 stop_distance: float = 0.25, turn_threshold_deg: float = 15.0,
+                 collision_threshold: float = 0.20, replan: str = "lazy",
+                 slack: float = 0.05):
+        if replan not in REPLAN:
+            raise ValueError(f"replan={replan!r}; allowed: {list(REPLAN)}")
+        super().__init__(in_keys=[keys.LOCAL_MAP, keys.MAP_ORIGIN, keys.POSE, keys.GOAL_WORLD],
+                         out_keys=[keys.GOAL_DISTANCE])
+        self.res = resolution
+        self.obs_r = round(obstacle_dilation / resolution)
+        self.goal_r = round(goal_dilation / resolution)
+        self.stg_r = max(1, round(stg_radius / resolution))
+        self.stop_distance, self.slack = stop_distance, slack
+        self.turn = math.radians(turn_threshold_deg)
+        self.collision_threshold = collision_threshold
+        self.replan = replan
+        self.state: dict[str, torch.Tensor] = {}
+        self.replans = 0  # fields solved since construction (for benchmarks)
+
+    # ---------------------------------------------------------------- per-env state
+    def _ensure_state(self, b: int, m: int, device) -> None:
+        s = self.state
+        if s and s["field"].shape[0] == b and s["field"].shape[-1] == m:
+            return
+        s.clear()
+        s["field"] = torch.full((b, m, m), math.inf, device=device)
+        s["goal_cells"] = torch.zeros(b, m, m, dtype=torch.bool, device=device)
+        s["trav"] = torch.zeros(b, m, m, dtype=torch.bool, device=device)
+        s["collision"] = torch.zeros(b, m, m, dtype=torch.bool, device=device)
+        s["origin"] = torch.full((b, 2), math.nan, device=device)  # of field and collisions
+        s["last_pose"] = torch.full((b, 3), math.nan, device=device)
+        s["last_action"] = torch.zeros(b, dtype=torch.long, device=device)
+        s["col_width"] = torch.ones(b, dtype=torch.long, device=device)
+        s["distance"] = torch.full((b,), math.inf, device=device)
+
+    def reset_envs(self, mask: torch.Tensor) -> None:
+        """Forget plans, collisions and the last move of the envs in ``mask`` (B,)."""
+        if not self.state:
+            return
+        s = self.state
+        s["collision"][mask] = False
+        s["origin"][mask] = math.nan
+        s["last_pose"][mask] = math.nan
+        s["col_width"][mask] = 1
+        s["distance"][mask] = math.inf
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase
+               ) -> TensorDictBase:
+        lm = tensordict_reset[keys.LOCAL_MAP]
+        b = lm.shape[0]
+        self._ensure_state(b, lm.shape[-1], lm.device)
+        mask = torch.ones(b, dtype=torch.bool, device=lm.device)
+        if tensordict is not None and "_reset" in tensordict:
+            mask = tensordict["_reset"].reshape(b)
+        self.reset_envs(mask)
+        return tensordict_reset.set(keys.GOAL_DISTANCE, self.state["distance"].clone())
+
+    # ---------------------------------------------------------------- map bookkeeping
+    def _cells(self, xy: torch.Tensor, origin: torch.Tensor) -> torch.Tensor:
+        """Return (B, ..., 2) long (row, col) of world points ``xy`` (B, ..., 2)."""
+        shape = (origin.shape[0],) + (1,) * (xy.dim() - 2) + (2,)
+        return torch.floor((xy - origin.view(shape)) / self.res).long().flip(-1)
+
+    def _follow_window(self, origin: torch.Tensor) -> torch.Tensor:
+        """Shift the collision map of envs whose map window moved; return that mask."""
+        s = self.state
+        moved = ~(s["origin"] == origin).all(-1)
+        if bool(moved.any()):
+            m = origin.shape[0], s["collision"].shape[-1]
+            shift = torch.round((origin - s["origin"]) / self.res).nan_to_num(0).long()
+            idx = torch.arange(m[1], device=origin.device)
+            rows = (idx[None, :] + shift[:, 1, None])[:, :, None]
+            cols = (idx[None, :] + shift[:, 0, None])[:, None, :]
+            inside = (rows >= 0) & (rows < m[1]) & (cols >= 0) & (cols < m[1])
+            flat = rows.clamp(0, m[1] - 1) * m[1] + cols.clamp(0, m[1] - 1)
+            shifted = s["collision"].view(m[0], -1).gather(1, flat.view(m[0], -1))
+            shifted = shifted.view_as(s["collision"]) & inside
+            s["collision"] = torch.where(moved[:, None, None], shifted, s["collision"])
+            s["origin"] = torch.where(moved[:, None], origin, s["origin"])
+        return moved
+
+    def _mark_collisions(self, pose: torch.Tensor, origin: torch.Tensor) -> None:
+        """SemExp's collision map: a box ahead of a forward move that went nowhere."""
+        s = self.state
+        last = s["last_pose"]
+        tried = (s["last_action"] == FORWARD) & torch.isfinite(last[:, 0])
+        stuck = tried & ((pose[:, :2] - last[:, :2]).norm(dim=-1) < self.collision_threshold)
+        s["col_width"] = torch.where(stuck, (s["col_width"] + 2).clamp_max(5),
+                                     torch.ones_like(s["col_width"]))
+        if not bool(stuck.any()):
+            return
+        dev = pose.device
+        length = torch.where(s["col_width"] >= 5, 4, 2)[:, None, None]
+        buf = torch.where(s["col_width"] >= 5, 3, 4)[:, None, None]
+        i = torch.arange(4, device=dev)[None, :, None]
+        j = torch.arange(5, device=dev)[None, None, :]
+        width = s["col_width"][:, None, None]
+        ok = stuck[:, None, None] & (i < length) & (j < width)
+        ahead = (i + buf).float() * self.res
+        side = (j - width // 2).float() * self.res
+        c, sn = torch.cos(last[:, 2])[:, None, None], torch.sin(last[:, 2])[:, None, None]
+        x = last[:, 0, None, None] + ahead * c + side * sn
+        y = last[:, 1, None, None] + ahead * sn - side * c
+        rc = self._cells(torch.stack([x, y], -1).flatten(1, 2), origin)
+        m = s["collision"].shape[-1]
+        ok = ok.flatten(1) & (rc >= 0).all(-1) & (rc < m).all(-1)
+        flat = rc[..., 0].clamp(0, m - 1) * m + rc[..., 1].clamp(0, m - 1)
+        col = s["collision"].view(pose.shape[0], -1)
+        col.scatter_(1, flat, col.gather(1, flat) | ok)
+
+    # ---------------------------------------------------------------- planning
+    def _goal_cells(self, lm: torch.Tensor, goal_cat: torch.Tensor, goal_rc: torch.Tensor
+                    ) -> tuple[torch.Tensor, torch.Tensor]:
+        b, _, m, _ = lm.shape
+        ids = torch.tensor(GOAL_CATEGORIES, device=lm.device)[goal_cat]
+        cat = lm[torch.arange(b, device=lm.device), 4 + ids] > 0
+        found = cat.flatten(1).any(1)
+        point = torch.zeros(b, m, m, dtype=torch.bool, device=lm.device)
+        rc = goal_rc.clamp(0, m - 1)
+        point[torch.arange(b, device=lm.device), rc[:, 0], rc[:, 1]] = True
+        cells = torch.where(found[:, None, None], disk_dilation(cat, self.goal_r), point)
+        return cells, found
+
+    def _needs_plan(self, trav: torch.Tensor, goal: torch.Tensor, here: torch.Tensor,
+                    moved: torch.Tensor) -> torch.Tensor:
+        s = self.state
+        if self.replan == "always":
+            return torch.ones_like(moved)
+        b, m, _ = trav.shape
+        rows = torch.arange(b, device=trav.device)
+        d_here = s["field"][rows, here[:, 0], here[:, 1]]
+        changed = trav != s["trav"]
+        idx = torch.arange(m, device=trav.device, dtype=torch.float32)
+        dr = idx[None, :, None] - here[:, 0, None, None].float()
+        dc = idx[None, None, :] - here[:, 1, None, None].float()
+        through = (dr.square() + dc.square()).sqrt() * self.res + s["field"]
+        risky = changed & (through <= d_here[:, None, None] + self.slack)
+        freed = changed & trav
+        near_freed = freed & (through - 2 * self.res <= d_here[:, None, None] + self.slack)
+        stale = ((goal != s["goal_cells"]).flatten(1).any(1) | moved
+                 | ~torch.isfinite(d_here))
+        return stale | (risky | near_freed).flatten(1).any(1)
+
+    def _inv_call(self, td: TensorDictBase) -> TensorDictBase:
+        lm, origin, pose = td[keys.LOCAL_MAP], td[keys.MAP_ORIGIN], td[keys.POSE]
+        b, _, m, _ = lm.shape
+        dev = lm.device
+        self._ensure_state(b, m, dev)
+        s = self.state
+        moved = self._follow_window(origin)
+        self._mark_collisions(pose, origin)
+        here = self._cells(pose[:, None, :2], origin)[:, 0].clamp(0, m - 1)
+        obstacle = disk_dilation(lm[:, OBSTACLE] > 0, self.obs_r)
+        trav = (~obstacle & ~s["collision"]) | (lm[:, PAST] > 0)
+        rows = torch.arange(b, device=dev)
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                trav[rows, (here[:, 0] + dr).clamp(0, m - 1), (here[:, 1] + dc).clamp(0, m - 1)] \
+                    = True
+        goal_rc = self._cells(td[keys.GOAL_WORLD][:, None], origin)[:, 0]
+        goal, found = self._goal_cells(lm, td[keys.GOAL_CATEGORY], goal_rc)
+        need = self._needs_plan(trav, goal, here, moved)
+        if bool(need.any()):
+            fresh = distance_fields(trav[need], goal[need], self.res)
+            s["field"][need] = fresh
+            s["trav"][need] = trav[need]
+            s["goal_cells"][need] = goal[need]
+            self.replans += int(need.sum())
+        action = self._action(here, pose, found)
+        s["last_pose"] = pose.clone()
+        return td.set(keys.ACTION, action)
+
+    def _action(self, here: torch.Tensor, pose: torch.Tensor, found: torch.Tensor
+                ) -> torch.Tensor:
+        s = self.state
+        b, m = here.shape[0], s["field"].shape[-1]
+        r = self.stg_r
+        k = torch.arange(-r, r + 1, device=here.device)
+        off = torch.stack(torch.meshgrid(k, k, indexing="ij"), -1).view(-1, 2)
+        off = off[(off.square().sum(-1) <= r * r) & (off.abs().sum(-1) > 0)]
+        cells = here[:, None] + off[None]
+        inside = ((cells >= 0) & (cells < m)).all(-1)
+        flat = cells[..., 0].clamp(0, m - 1) * m + cells[..., 1].clamp(0, m - 1)
+        rows = torch.arange(b, device=here.device)
+        d_here = s["field"][rows, here[:, 0], here[:, 1]]
+        d = torch.where(inside, s["field"].view(b, -1).gather(1, flat), math.inf)
+        best = d.argmin(1)
+        stg = cells[rows, best]
+        delta = (stg - here).flip(-1).float()  # (dx, dy) in cells
+        action = heading_action(delta, pose[:, 2], self.turn)
+        goal_xy = s["goal_cells"].flatten(1).float().argmax(1)
+        unreachable = ~torch.isfinite(d_here)
+        fallback = torch.stack([goal_xy % m, goal_xy // m], -1) - here.flip(-1)
+        action = torch.where(unreachable, heading_action(fallback.float(), pose[:, 2],
+                                                         self.turn), action)
+        s["distance"] = d_here
+        return torch.where(found & (d_here <= self.stop_distance), STOP, action)
+
+    def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase
+              ) -> TensorDictBase:
+        self.state["last_action"] = tensordict[keys.ACTION].reshape(-1).clone()
+        return next_tensordict.set(keys.GOAL_DISTANCE, self.state["distance"].clone())
+
+    def transform_input_spec(self, input_spec: Composite) -> Composite:
+        """The env below takes ``action``; the planner's user gives ``goal_world``."""
+        input_spec = input_spec.clone()
+        actions = input_spec["full_action_spec"]
+        del actions[keys.ACTION]
+        actions[keys.GOAL_WORLD] = Unbounded((*input_spec.shape, 2), device=input_spec.device)
+        return input_spec
+
+    def transform_observation_spec(self, observation_spec: Composite) -> Composite:
+        observation_spec[keys.GOAL_DISTANCE] = Unbounded(observation_spec.shape,
+                                                         device=observation_spec.device)
+        return observation_spec

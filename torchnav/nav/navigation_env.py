@@ -1,0 +1,72 @@
+"""Factories for the navigation chain and the heuristic goal policies.
+
+``navigation_env`` composes the whole low-level loop and the macro step, in the order
+of DESIGN.md section 2 (each stage a TorchRL transform, each enhancement optional):
+
+    ObjectNavEnv -> RenderRGBD -> semantics -> SemanticMap -> [RemappingMask]
+      -> TraceRecorder -> [UntrapHelper] -> LocalPlanner -> [DynamicGoalSelection]
+      -> MacroStep -> GoalToWorld
+
+Inverse transforms run right to left, so a step turns the policy's ``goal`` into
+``goal_world``, repeats the inner loop (goal selection, planner, untrap, env, render,
+map) up to ``macro_steps`` times, and returns the last observation.
+
+>>> env = navigation_env("val_mini", num_envs=2, macro_steps=3)
+>>> td = env.reset()
+>>> td = env.step(goal_policy("frontier")(td))
+>>> td["next", "macro_steps"].tolist()
+[3, 3]
+"""
+
+from __future__ import annotations
+
+from torchrl.envs import Compose, TransformedEnv
+
+from torchnav import keys
+from torchnav.enhance.dynamic_goal import DynamicGoalSelection
+from torchnav.enhance.remapping_mask import RemappingMask
+from torchnav.enhance.untrap_helper import UntrapHelper
+from torchnav.eval.trace_recorder import TraceRecorder
+from torchnav.nav.corner_goal import CornerGoal
+from torchnav.nav.frontier_goal import FrontierGoal
+from torchnav.nav.goal_to_world import GoalToWorld
+from torchnav.nav.local_planner import LocalPlanner
+from torchnav.nav.macro_step import MacroStep
+from torchnav.nav.random_goal import RandomGoal
+from torchnav.perception.semantic_map import SemanticMap
+from torchnav.sim.env import ObjectNavEnv
+from torchnav.sim.render_rgbd import RenderRGBD
+from torchnav.sim.scene_store import SceneStore
+
+POLICIES = ("frontier", "frontier_nearest", "frontier_farthest", "corner", "random")
+DETECTORS = ("gt",)
+
+
+def goal_policy(name: str, map_size: int = 240, seed: int = 0):
+    """Return the heuristic long-term-goal policy ``name`` (one of :data:`POLICIES`)."""
+    if name not in POLICIES:
+        raise ValueError(f"policy={name!r}; allowed: {list(POLICIES)}")
+    if name.startswith("frontier"):
+        return FrontierGoal(selection=name.partition("_")[2] or "default")
+    if name == "corner":
+        return CornerGoal(map_size=map_size, seed=seed)
+    return RandomGoal(seed=seed)
+
+
+def navigation_env(split: str = "val_mini", num_envs: int = 1, map_size: int = 240,
+                   detector: str = "gt", untrap: bool = True, dynamic_goal: bool = True,
+                   remapping: bool = True, macro_steps: int = 25, replan: str = "lazy",
+                   compile: bool = False, max_steps: int = 500, seed: int = 0,
+                   store: SceneStore | None = None) -> TransformedEnv:
+    """Return the full navigation env (high-level action ``goal``); see the module doc."""
+    if detector not in DETECTORS:
+        raise ValueError(f"detector={detector!r}; allowed: {list(DETECTORS)}")
+    base = ObjectNavEnv(split, num_envs=num_envs, max_steps=max_steps, seed=seed, store=store)
+    stages = [RenderRGBD(compile=compile), SemanticMap(map_size, semantic_key=keys.SEMANTIC_GT)]
+    stages += [RemappingMask()] if remapping else []
+    stages += [TraceRecorder()]
+    stages += [UntrapHelper()] if untrap else []
+    stages += [LocalPlanner(replan=replan)]
+    stages += [DynamicGoalSelection()] if dynamic_goal else []
+    stages += [MacroStep(macro_steps), GoalToWorld(map_size)]
+    return TransformedEnv(base, Compose(*stages))

@@ -1,0 +1,31 @@
+"""``RandomGoal``: a uniformly random long-term goal every high-level step (baseline).
+
+>>> import torch
+>>> from tensordict import TensorDict
+>>> td = TensorDict({"episode_index": torch.tensor([0, 1]),
+...                  "episode_steps": torch.tensor([0, 0])}, [2])
+>>> RandomGoal(seed=0)(td)["goal"].shape
+torch.Size([2, 2])
+"""
+
+from __future__ import annotations
+
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+
+from torchnav import keys
+from torchnav.nav.hashed_uniform import hashed_uniform
+
+
+class RandomGoal(TensorDictModuleBase):
+    """Goal uniform in [0, 1]^2 of the local map, seeded per (episode, step)."""
+
+    def __init__(self, seed: int = 0):
+        super().__init__()
+        self.in_keys = [keys.EPISODE_INDEX, keys.EPISODE_STEPS]
+        self.out_keys = [keys.GOAL]
+        self.seed = seed
+
+    def forward(self, td: TensorDictBase) -> TensorDictBase:
+        u = hashed_uniform(self.seed, td[keys.EPISODE_INDEX], td[keys.EPISODE_STEPS], 2)
+        return td.set(keys.GOAL, u)
