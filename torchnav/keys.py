@@ -23,3 +23,14 @@ RGB = "rgb"  # (H, W, 3) uint8
 DEPTH = "depth"  # (H, W, 1) float32, metres
 SEMANTIC_GT = "semantic_gt"  # (H, W) int64, ids of torchnav.categories
 INSTANCE_GT = "instance_gt"  # (H, W) int64, 0 = no object
+# written by Detect
+SEMANTIC = "semantic"  # (H, W) int64 detected category ids (BACKGROUND = nothing)
+# written by SemanticMap
+LOCAL_MAP = "local_map"  # (K, M, M) uint8 0/1, K = 4 + 16: the agent's local window
+GLOBAL_MAP = "global_map"  # (4, M, M) uint8: first 4 channels of the 2M global map, 2x max-pooled
+STAIR_MAP = "stair_map"  # (M, M) uint8: stair obstacles near the agent (augmentation on)
+HEIGHT_MAP = "height_map"  # (2, M, M) float32 m: max height, local window and pooled global
+# written by MapObservation
+MAP_STD = "map_std"  # (24, M, M) float32: local 4 + pooled global 4 + 16 semantic
+MAP_RGB = "map_rgb"  # (3, M, M) uint8: the compressed map as one RGB image
+ORIENTATION = "orientation"  # () int64: heading bin, 72 bins of 5 degrees

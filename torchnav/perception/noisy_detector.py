@@ -1,0 +1,162 @@
+"""``NoisyDetector``: ground truth through a seeded, per-instance error model.
+
+Each object instance visible in a frame (``instance_gt`` > 0) gets one fate per frame,
+drawn from one seeded generator, in this order:
+
+1. *miss* (pixels become ``BACKGROUND``) with probability ``miss_rate`` (or its
+   per-category override) ``+ miss_per_metre * max(0, mean depth - near_distance)
+   + miss_small * max(0, 1 - area / small_fraction)``, clipped to [0, 1]; ``area`` is
+   the instance's share of the image's pixels, so the model does not depend on the
+   resolution. Only the 15 categories are missed ("other" furniture is not a detector
+   class and keeps its label).
+2. *confusion*: a detected instance of category ``a`` is labelled ``b`` with the rate
+   of the ``(a, b, rate)`` rows of ``confusion`` (bed -> couch first of all, as in the
+   study's failure analysis).
+3. *false positive*: an instance outside the six goal categories is labelled a random
+   goal category with probability ``false_positive_rate``.
+
+Besides, with probability ``blob_rate`` per frame a disc of background pixels (walls,
+floor; radius ``blob_radius`` times the image width) is labelled a random goal
+category. All rates 0 give the ground truth back.
+
+>>> import torch
+>>> sem = torch.full((1, 4, 4), 16); sem[0, :2, :2] = 3  # a bed
+>>> inst = torch.zeros(1, 4, 4, dtype=torch.long); inst[0, :2, :2] = 7
+>>> det = NoisyDetector(NoiseModel(miss_rate=0.0, miss_per_metre=0.0, miss_small=0.0,
+...     confusion=(("bed", "couch", 1.0),), false_positive_rate=0.0, blob_rate=0.0))
+>>> det(sem, inst, torch.full((1, 4, 4, 1), 2.0))[0, 0, 0].item()  # bed seen as couch
+1
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+
+from torchnav import keys
+from torchnav.categories import (
+    BACKGROUND,
+    CATEGORIES,
+    GOAL_CATEGORIES,
+    NUM_CATEGORIES,
+    category_id,
+)
+from torchnav.perception.detector import Detector
+
+NUM_IDS = BACKGROUND + 1
+DEFAULT_CONFUSION: tuple[tuple[str, str, float], ...] = (
+    ("bed", "couch", 0.15),
+    ("couch", "bed", 0.05),
+    ("chair", "couch", 0.05),
+    ("couch", "chair", 0.05),
+    ("potted plant", "vase", 0.05),
+)
+
+
+@dataclass(frozen=True)
+class NoiseModel:
+    """Error rates of :class:`NoisyDetector` (probabilities per instance and frame)."""
+
+    miss_rate: float = 0.1
+    category_miss_rate: tuple[tuple[str, float], ...] = ()  # (category, rate) overrides
+    miss_per_metre: float = 0.05
+    near_distance: float = 1.0
+    small_fraction: float = 0.002  # 38 pixels at 160x120
+    miss_small: float = 0.3
+    confusion: tuple[tuple[str, str, float], ...] = DEFAULT_CONFUSION
+    false_positive_rate: float = 0.02
+    blob_rate: float = 0.02
+    blob_radius: float = 0.05
+
+    def __post_init__(self) -> None:
+        rates = {"miss_rate": self.miss_rate, "miss_per_metre": self.miss_per_metre,
+                 "miss_small": self.miss_small, "false_positive_rate": self.false_positive_rate,
+                 "blob_rate": self.blob_rate}
+        rates.update({f"category_miss_rate[{n!r}]": r for n, r in self.category_miss_rate})
+        rates.update({f"confusion[{a!r}->{b!r}]": r for a, b, r in self.confusion})
+        for name, rate in rates.items():
+            if not 0.0 <= rate <= 1.0:
+                raise ValueError(f"{name}={rate} must lie in [0, 1]")
+        if self.small_fraction <= 0 or self.blob_radius < 0 or self.near_distance < 0:
+            raise ValueError(f"small_fraction={self.small_fraction} must be > 0, blob_radius="
+                             f"{self.blob_radius} and near_distance={self.near_distance} >= 0")
+        rows = self.confusion_matrix().diagonal()
+        if bool((rows < -1e-6).any()):
+            bad = CATEGORIES[int(rows.argmin())]
+            raise ValueError(f"confusion: the rates out of {bad!r} sum to more than 1")
+
+    def base_miss(self) -> torch.Tensor:
+        """Return (17,) base miss probabilities by semantic id (0 outside the 15)."""
+        out = torch.zeros(NUM_IDS)
+        out[:NUM_CATEGORIES] = self.miss_rate
+        for name, rate in self.category_miss_rate:
+            out[category_id(name)] = rate
+        return out
+
+    def confusion_matrix(self) -> torch.Tensor:
+        """Return (17, 17) label probabilities P[true, detected] (rows sum to 1)."""
+        p = torch.zeros(NUM_IDS, NUM_IDS)
+        for a, b, rate in self.confusion:
+            p[category_id(a), category_id(b)] += rate
+        return p + torch.diag(1.0 - p.sum(1))
+
+
+class NoisyDetector(Detector):
+    """Simulated detector: see the module doc for the error model; seeded and batched."""
+
+    in_keys = (keys.SEMANTIC_GT, keys.INSTANCE_GT, keys.DEPTH)
+
+    def __init__(self, noise: NoiseModel = NoiseModel(), seed: int = 0):
+        super().__init__()
+        self.noise, self.seed = noise, seed
+        self.register_buffer("miss", noise.base_miss(), persistent=False)
+        cdf = noise.confusion_matrix().cumsum(1)
+        cdf[:, -1] = 2.0  # every draw in [0, 1) lands on some label
+        self.register_buffer("cdf", cdf, persistent=False)
+        self.register_buffer("goals", torch.tensor(GOAL_CATEGORIES), persistent=False)
+        self._gen: torch.Generator | None = None
+
+    def _rand(self, *shape: int, device: torch.device) -> torch.Tensor:
+        if self._gen is None or self._gen.device != device:
+            self._gen = torch.Generator(device=device).manual_seed(self.seed)
+        return torch.rand(shape, generator=self._gen, device=device)
+
+    def forward(self, semantic_gt: torch.Tensor, instance_gt: torch.Tensor,
+                depth: torch.Tensor) -> torch.Tensor:
+        nm, dev = self.noise, semantic_gt.device
+        b, h, w = semantic_gt.shape
+        env = torch.arange(b, device=dev)[:, None, None]
+        uid, inv = torch.unique((env << 32) | instance_gt, return_inverse=True)
+        n = uid.shape[0]
+        flat = inv.view(-1)
+        area = torch.bincount(flat, minlength=n).float()
+        cat = torch.zeros(n, dtype=torch.long, device=dev).scatter_reduce_(
+            0, flat, semantic_gt.reshape(-1), "amax", include_self=False)
+        d = depth[..., 0].reshape(-1)
+        ok = (d > 0) & torch.isfinite(d)
+        dsum = torch.zeros(n, device=dev).index_add_(0, flat, torch.where(ok, d, 0.0))
+        dcnt = torch.zeros(n, device=dev).index_add_(0, flat, ok.float())
+        dist = dsum / dcnt.clamp_min(1.0)
+        p_miss = (self.miss[cat] + nm.miss_per_metre * (dist - nm.near_distance).clamp_min(0)
+                  + nm.miss_small * (1 - area / (h * w) / nm.small_fraction).clamp_min(0))
+        u = self._rand(4, n, device=dev)
+        label = (u[1, :, None] >= self.cdf[cat]).sum(1)
+        label = torch.where(u[0] < p_miss.clamp(0, 1), BACKGROUND, label)
+        non_goal = (cat >= len(GOAL_CATEGORIES)) & (cat < BACKGROUND)
+        fake = self.goals[(u[3] * len(GOAL_CATEGORIES)).long().clamp_max(len(self.goals) - 1)]
+        label = torch.where(non_goal & (u[2] < nm.false_positive_rate), fake, label)
+        out = torch.where(instance_gt > 0, label[inv], semantic_gt)
+        return self._blobs(out, semantic_gt) if nm.blob_rate > 0 else out
+
+    def _blobs(self, out: torch.Tensor, semantic_gt: torch.Tensor) -> torch.Tensor:
+        b, h, w = out.shape
+        dev = out.device
+        u = self._rand(b, 4, device=dev)
+        cu, cv = u[:, 0, None, None] * w, u[:, 1, None, None] * h
+        cat = self.goals[(u[:, 3] * len(self.goals)).long().clamp_max(len(self.goals) - 1)]
+        vv = torch.arange(h, device=dev)[None, :, None] + 0.5
+        uu = torch.arange(w, device=dev)[None, None, :] + 0.5
+        disc = (uu - cu) ** 2 + (vv - cv) ** 2 <= (self.noise.blob_radius * w) ** 2
+        hit = disc & (u[:, 2, None, None] < self.noise.blob_rate) & (semantic_gt == BACKGROUND)
+        return torch.where(hit, cat[:, None, None], out)
