@@ -10,8 +10,9 @@ from tensordict import TensorDict
 
 from torchnav import keys
 from torchnav.categories import BACKGROUND, category_id
+from torchnav.keys import LOCAL_MAP
 from torchnav.perception.projection import camera_points
-from torchnav.perception.semantic_map import EXPLORED, LOCAL_MAP, OBSTACLE, SemanticMap
+from torchnav.perception.semantic_map import EXPLORED, OBSTACLE, SemanticMap
 from torchnav.sim.camera import Camera
 
 CAM = Camera(40, 30)
@@ -67,11 +68,11 @@ def test_partial_reset_clears_only_masked_envs():
     pose = torch.tensor([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]])
     sm = SemanticMap(camera=CAM)
     sm._reset(None, _frame(pose))
-    before = sm.global_map[1].clone()
+    before = sm.glob[1].clone()
     td = _frame(pose, depth=0.0)  # nothing seen in the fresh frame
     sm._reset(TensorDict({"_reset": torch.tensor([[True], [False]])}, [2]), td)
-    assert sm.global_map[0, OBSTACLE].sum() == 0
-    assert torch.equal(sm.global_map[1, OBSTACLE], before[OBSTACLE])
+    assert sm.glob[0, OBSTACLE].sum() == 0
+    assert torch.equal(sm.glob[1, OBSTACLE], before[OBSTACLE])
 
 
 def test_bad_map_size():

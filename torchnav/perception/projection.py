@@ -1,4 +1,4 @@
-"""Depth to points to top-down cells: the geometry of the semantic map (pure functions).
+"""Depth to world points: the geometry of the semantic map (a pure function).
 
 A pixel (u, v) with z-depth d sits ``d`` metres ahead of the camera, ``d * (u + 0.5 -
 W/2) / f`` to its right and ``d * (H/2 - (v + 0.5)) / f`` above it (torchnav's camera
@@ -40,23 +40,3 @@ def camera_points(depth: torch.Tensor, pose: torch.Tensor, camera: Camera
     pts = torch.stack([x, y, h], -1)
     return torch.where(valid[..., None], pts, torch.zeros_like(pts)), valid
 
-
-def cell_counts(pts: torch.Tensor, valid: torch.Tensor, labels: torch.Tensor,
-                origin: torch.Tensor, size: int, resolution: float, num_labels: int
-                ) -> torch.Tensor:
-    """Return (B, num_labels, size, size) counts of points per label and cell.
-
-    ``labels`` (B, H, W) int64 in [0, num_labels) picks the channel each point adds to
-    (points with a label outside that range are dropped); ``origin`` (B, 2) is the world
-    position of cell (0, 0)'s corner; rows grow with y, columns with x.
-    """
-    b = pts.shape[0]
-    col = torch.floor((pts[..., 0] - origin[:, 0, None, None]) / resolution).long()
-    row = torch.floor((pts[..., 1] - origin[:, 1, None, None]) / resolution).long()
-    ok = valid & (col >= 0) & (col < size) & (row >= 0) & (row < size)
-    ok &= (labels >= 0) & (labels < num_labels)
-    flat = (labels.clamp(0, num_labels - 1) * size + row.clamp(0, size - 1)) * size + \
-        col.clamp(0, size - 1)
-    out = torch.zeros(b, num_labels * size * size, device=pts.device)
-    out.scatter_add_(1, flat.view(b, -1), ok.view(b, -1).float())
-    return out.view(b, num_labels, size, size)
