@@ -1,0 +1,65 @@
+"""The compressed map: one RGB colour per cell, and its exact inverse.
+
+Each cell of a ``local_map`` (K = 4 + 16 channels) gets one *code*, the first that
+applies in this priority order:
+
+1. a category (0..14, then 15 "other"; the lowest id wins where several overlap, so the
+   six goal categories win over the rest);
+2. the agent's current cell;
+3. the past path;
+4. obstacle;
+5. free (explored, no obstacle);
+6. unexplored.
+
+Categories come first so that the category of every mapped cell survives the round
+trip (the agent never stands on an object, so its mark is lost only to mapping noise).
+Codes map to :data:`PALETTE` colours (category colours from ``torchnav.viz.colors``),
+all distinct, so :func:`decode_map_rgb` recovers the code of every cell exactly.
+
+>>> import torch
+>>> local = torch.zeros(1, 20, 2, 2, dtype=torch.uint8)
+>>> local[0, 1] = 1; local[0, 0, 0, 0] = 1; local[0, 4 + 3, 1, 1] = 1  # a bed cell
+>>> decode_map_rgb(encode_map_rgb(local))[0].tolist()
+[[2, 1], [1, 8]]
+"""
+
+from __future__ import annotations
+
+import torch
+
+from torchnav.categories import NUM_SEMANTIC_CHANNELS
+from torchnav.viz.colors import semantic_colors
+
+UNEXPLORED, FREE, OBSTACLE, PAST, AGENT = 0, 1, 2, 3, 4
+FIRST_CATEGORY = 5  # code of category c is FIRST_CATEGORY + c
+NUM_CODES = FIRST_CATEGORY + NUM_SEMANTIC_CHANNELS
+PALETTE = torch.cat([
+    torch.tensor([(255, 255, 255), (232, 232, 232), (96, 96, 96), (255, 170, 120),
+                  (255, 0, 0)], dtype=torch.uint8),
+    torch.from_numpy(semantic_colors()[:NUM_SEMANTIC_CHANNELS]),
+])
+assert torch.unique(PALETTE, dim=0).shape[0] == NUM_CODES, "map colours must be distinct"
+
+
+def map_codes(local: torch.Tensor) -> torch.Tensor:
+    """Return (B, M, M) int64 codes of a (B, K, M, M) map (priority in the module doc)."""
+    code = torch.where(local[:, 1] > 0, FREE, UNEXPLORED)
+    code = torch.where(local[:, 0] > 0, OBSTACLE, code)
+    code = torch.where(local[:, 3] > 0, PAST, code)
+    code = torch.where(local[:, 2] > 0, AGENT, code)
+    cats = local[:, 4:4 + NUM_SEMANTIC_CHANNELS] > 0
+    first = cats.byte().argmax(1)  # the first (lowest) category present
+    return torch.where(cats.any(1), FIRST_CATEGORY + first, code)
+
+
+def encode_map_rgb(local: torch.Tensor) -> torch.Tensor:
+    """Return the (B, 3, M, M) uint8 RGB image of a (B, K, M, M) map."""
+    return PALETTE.to(local.device)[map_codes(local)].permute(0, 3, 1, 2).contiguous()
+
+
+def decode_map_rgb(rgb: torch.Tensor) -> torch.Tensor:
+    """Return the (B, M, M) codes of an image made by :func:`encode_map_rgb`; -1 for a
+    colour outside the palette."""
+    pal = PALETTE.to(rgb.device)
+    match = (rgb[:, None] == pal[None, :, :, None, None]).all(2)  # (B, codes, M, M)
+    return torch.where(match.any(1), match.byte().argmax(1), -1)
