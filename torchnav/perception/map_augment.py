@@ -51,7 +51,7 @@ class MapAugment:
     free_points: int = 3
     stairs: bool = True
     stair_step: float = 0.1
-    stair_radius: float = 1.5
+    stair_radius: float = 3.0  # the camera sees no floor nearer than about 1.4 m
     remove_blobs: bool = True
     min_blob_cells: int = 6
     fill_holes: bool = True
