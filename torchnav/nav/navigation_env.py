@@ -3,7 +3,7 @@
 ``navigation_env`` composes the whole low-level loop and the macro step, in the order
 of DESIGN.md section 2 (each stage a TorchRL transform, each enhancement optional):
 
-    ObjectNavEnv -> RenderRGBD -> semantics -> SemanticMap -> [RemappingMask]
+    ObjectNavEnv -> RenderRGBD -> Detect -> SemanticMap -> [RemappingMask]
       -> TraceRecorder -> [UntrapHelper] -> LocalPlanner -> [DynamicGoalSelection]
       -> MacroStep -> GoalToWorld
 
@@ -22,7 +22,6 @@ from __future__ import annotations
 
 from torchrl.envs import Compose, TransformedEnv
 
-from torchnav import keys
 from torchnav.enhance.dynamic_goal import DynamicGoalSelection
 from torchnav.enhance.remapping_mask import RemappingMask
 from torchnav.enhance.untrap_helper import UntrapHelper
@@ -33,13 +32,13 @@ from torchnav.nav.goal_to_world import GoalToWorld
 from torchnav.nav.local_planner import LocalPlanner
 from torchnav.nav.macro_step import MacroStep
 from torchnav.nav.random_goal import RandomGoal
+from torchnav.perception.detect import Detect
 from torchnav.perception.semantic_map import SemanticMap
 from torchnav.sim.env import ObjectNavEnv
 from torchnav.sim.render_rgbd import RenderRGBD
 from torchnav.sim.scene_store import SceneStore
 
 POLICIES = ("frontier", "frontier_nearest", "frontier_farthest", "corner", "random")
-DETECTORS = ("gt",)
 
 
 def goal_policy(name: str, map_size: int = 240, seed: int = 0):
@@ -54,15 +53,15 @@ def goal_policy(name: str, map_size: int = 240, seed: int = 0):
 
 
 def navigation_env(split: str = "val_mini", num_envs: int = 1, map_size: int = 240,
-                   detector: str = "gt", untrap: bool = True, dynamic_goal: bool = True,
+                   detector: str = "gt", detector_options: dict | None = None,
+                   augment: bool = False, untrap: bool = True, dynamic_goal: bool = True,
                    remapping: bool = True, macro_steps: int = 25, replan: str = "lazy",
                    compile: bool = False, max_steps: int = 500, seed: int = 0,
                    store: SceneStore | None = None) -> TransformedEnv:
     """Return the full navigation env (high-level action ``goal``); see the module doc."""
-    if detector not in DETECTORS:
-        raise ValueError(f"detector={detector!r}; allowed: {list(DETECTORS)}")
     base = ObjectNavEnv(split, num_envs=num_envs, max_steps=max_steps, seed=seed, store=store)
-    stages = [RenderRGBD(compile=compile), SemanticMap(map_size, semantic_key=keys.SEMANTIC_GT)]
+    stages = [RenderRGBD(compile=compile), Detect(detector, **(detector_options or {})),
+              SemanticMap(map_size, augment=augment)]
     stages += [RemappingMask()] if remapping else []
     stages += [TraceRecorder()]
     stages += [UntrapHelper()] if untrap else []
