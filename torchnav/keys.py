@@ -35,6 +35,7 @@ MAP_STD = "map_std"  # (24, M, M) float32: local 4 + pooled global 4 + 16 semant
 MAP_RGB = "map_rgb"  # (3, M, M) uint8: the compressed map as one RGB image
 ORIENTATION = "orientation"  # () int64: heading bin, 72 bins of 5 degrees
 MAP_ORIGIN = "local_map_origin"  # (2,) float32: world x, y of local map cell (0, 0)'s corner
+GLOBAL_MAP_ORIGIN = "global_map_origin"  # (2,) float32: ... of the global map's cell (0, 0)
 # written by the navigation stage
 GOAL = "goal"  # (2,) float32 in [0, 1]^2: long-term goal as (row, col) fraction of local_map
 GOAL_WORLD = "goal_world"  # (2,) float32: the long-term goal in world x, y (m)

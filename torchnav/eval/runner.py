@@ -27,6 +27,7 @@ from torchnav import keys
 from torchnav.eval.failures import failure_mode
 from torchnav.eval.metrics import EpisodeTrace
 from torchnav.eval.trace_recorder import TraceRecorder
+from torchnav.sim.env import ObjectNavEnv
 
 
 @dataclass(frozen=True)
@@ -63,12 +64,26 @@ def traces(records: list[EpisodeRecord]) -> EpisodeTrace:
         [r.success for r in records], [r.geodesic_distance for r in records])
 
 
+def _layers(env) -> Iterator[object]:
+    """Yield the env, then each env it wraps (TransformedEnv, MacroStep), outermost first."""
+    while env is not None:
+        yield env
+        env = getattr(env, "base_env", None) if isinstance(env, TransformedEnv) else \
+            getattr(env, "env", None)
+
+
+def objectnav_env(env) -> ObjectNavEnv:
+    """Return the ObjectNavEnv at the bottom of a chain."""
+    return [e for e in _layers(env) if isinstance(e, ObjectNavEnv)][0]
+
+
 def _recorder(env) -> tuple[object, TraceRecorder]:
-    chain = getattr(env, "transform", None)
-    items = list(chain) if isinstance(chain, Compose) else [chain]
-    found = [t for t in items if isinstance(t, TraceRecorder)]
-    if found:
-        return env, found[0]
+    for layer in _layers(env):
+        chain = getattr(layer, "transform", None)
+        items = list(chain) if isinstance(chain, Compose) else [chain]
+        found = [t for t in items if isinstance(t, TraceRecorder)]
+        if found:
+            return env, found[0]
     rec = TraceRecorder()
     return TransformedEnv(env, rec), rec
 
@@ -79,7 +94,7 @@ def iter_episodes(env, policy: Callable[[TensorDictBase], TensorDictBase],
 
     Episode indices in the source's ``skip`` set (a resumed run) are not handed out.
     """
-    base = getattr(env, "base_env", env)
+    base = objectnav_env(env)
     if not base.source.sample:
         left = len(set(range(len(base.source))) - base.source.skip)
         if num_episodes > left:

@@ -1,13 +1,16 @@
 """``FrontierGoal``: FSE-style frontier goals with ``default``/``nearest``/``farthest`` selection.
 
-Frontier cells are the edge of the largest explored free region (explored, not
-obstacle; 4-connected) next to unexplored space, minus obstacles dilated by
+Frontiers are found on the whole explored map (``global_map``: the global map pooled
+to 10 cm cells), not only in the local window, so a window edge inside an explored
+room is never taken for a frontier. Frontier cells are the edge of the largest
+explored free region (explored, not obstacle; 4-connected) next to unexplored space,
+minus obstacles dilated by
 ``obstacle_dilation`` cells. They are grouped into 8-connected clusters; clusters of
 more than ``min_cells`` cells whose centroid lies within ``band`` metres of the agent
 are candidates. ``default`` picks the largest cluster (FSE), ``nearest`` / ``farthest``
 the one whose centroid is nearest / farthest. The goal is the cluster cell closest to
-its centroid. Cells on the window's edge count as next to unknown space (the house
-goes on beyond the local window). Without a candidate (say the first frame shows only
+its centroid, handed on as a (row, col) fraction of the local map (clamped to its
+edge when it lies outside the window). Without a candidate (say the first frame shows only
 a wall) the goal is ``fallback`` metres behind the agent.
 
 Labelling uses scipy.ndimage on the CPU, once per high-level step for the whole batch
@@ -15,13 +18,14 @@ Labelling uses scipy.ndimage on the CPU, once per high-level step for the whole 
 
 >>> import torch
 >>> from tensordict import TensorDict
->>> lm = torch.zeros(1, 20, 40, 40)
->>> lm[0, 1, 10:30, 5:20] = 1  # explored free block: its frontier is its edge
->>> td = TensorDict({"local_map": lm, "pose": torch.tensor([[0.6, 1.0, 0.0]]),
-...                  "local_map_origin": torch.zeros(1, 2)}, [1])
->>> goal = FrontierGoal(band=(0.0, 100.0))(td)["goal"][0]
->>> bool(goal[0] >= 0.25 and goal[0] <= 0.75 and goal[1] >= 0.1 and goal[1] <= 0.5)
-True
+>>> gm = torch.zeros(1, 4, 40, 40, dtype=torch.uint8)
+>>> gm[0, 1, 10:30, 5:20] = 1  # explored free block (10 cm cells): its frontier is its edge
+>>> td = TensorDict({"global_map": gm, "global_map_origin": torch.zeros(1, 2),
+...                  "local_map_origin": torch.zeros(1, 2),
+...                  "pose": torch.tensor([[1.2, 2.0, 0.0]])}, [1])
+>>> goal = FrontierGoal(map_size=40, band=(0.0, 100.0))(td)["goal"][0]  # a 2 m window
+>>> [round(v, 3) for v in goal.tolist()]  # the edge cell nearest the block's centre
+[0.975, 0.275]
 """
 
 from __future__ import annotations
@@ -34,7 +38,7 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
 from torchnav import keys
-from torchnav.nav.local_planner import disk_dilation
+from torchnav.nav.dilation import disk_dilation
 from torchnav.perception.semantic_map import EXPLORED, OBSTACLE
 
 SELECTIONS = ("default", "nearest", "farthest")
@@ -74,20 +78,22 @@ def frontier_map(local_map: torch.Tensor, obstacle_dilation: int = 2) -> torch.T
 class FrontierGoal(TensorDictModuleBase):
     """Frontier goal policy; see the module doc."""
 
-    def __init__(self, selection: str = "default", min_cells: int = 4,
+    def __init__(self, selection: str = "default", map_size: int = 240, min_cells: int = 4,
                  band: tuple[float, float] = (1.0, 1e9), obstacle_dilation: int = 2,
                  fallback: float = 3.0, resolution: float = 0.05):
         super().__init__()
         if selection not in SELECTIONS:
             raise ValueError(f"selection={selection!r}; allowed: {list(SELECTIONS)}")
-        self.in_keys = [keys.LOCAL_MAP, keys.POSE, keys.MAP_ORIGIN]
+        self.in_keys = [keys.GLOBAL_MAP, keys.GLOBAL_MAP_ORIGIN, keys.POSE, keys.MAP_ORIGIN]
         self.out_keys = [keys.GOAL]
         self.selection, self.min_cells, self.band = selection, min_cells, band
-        self.obstacle_dilation, self.fallback, self.res = obstacle_dilation, fallback, resolution
+        self.obstacle_dilation, self.fallback = obstacle_dilation, fallback
+        self.m, self.res = map_size, resolution
 
     def forward(self, td: TensorDictBase) -> TensorDictBase:
-        lm, pose, origin = td[keys.LOCAL_MAP], td[keys.POSE], td[keys.MAP_ORIGIN]
+        lm, pose, origin = td[keys.GLOBAL_MAP], td[keys.POSE], td[keys.GLOBAL_MAP_ORIGIN]
         b, _, m, _ = lm.shape
+        res = 2 * self.res  # the pooled global map's cells
         front = frontier_map(lm, self.obstacle_dilation).cpu().numpy()
         labels, n = ndimage.label(front, structure=_PLANE8)
         flat = labels.ravel()
@@ -100,8 +106,8 @@ class FrontierGoal(TensorDictModuleBase):
             cen_c = np.bincount(flat, cc, n + 1) / sizes
         plane = np.zeros(n + 1, np.int64)
         plane[flat] = np.repeat(np.arange(b), m * m)
-        agent = ((pose[:, :2] - origin) / self.res).flip(-1).cpu().numpy()  # (row, col)
-        dist = np.hypot(cen_r - agent[plane, 0], cen_c - agent[plane, 1]) * self.res
+        agent = ((pose[:, :2] - origin) / res).flip(-1).cpu().numpy()  # (row, col)
+        dist = np.hypot(cen_r - agent[plane, 0], cen_c - agent[plane, 1]) * res
         ok = (sizes > self.min_cells) & (dist >= self.band[0]) & (dist <= self.band[1])
         ok[0] = False
         score = {"default": sizes, "nearest": -dist, "farthest": dist}[self.selection]
@@ -118,7 +124,8 @@ class FrontierGoal(TensorDictModuleBase):
         cell = d2.argmin(1)
         goal[:, 0], goal[:, 1] = cell // m, cell % m
         yaw = pose[:, 2].cpu().numpy()
-        behind = agent - self.fallback / self.res * np.stack([np.sin(yaw), np.cos(yaw)], -1)
+        behind = agent - self.fallback / res * np.stack([np.sin(yaw), np.cos(yaw)], -1)
         goal = np.where(for_env[:, None], goal, np.clip(behind, 0, m - 1))
-        frac = torch.from_numpy((goal + 0.5) / m).float().to(lm.device)
+        world = origin + (torch.from_numpy(goal).float().to(lm.device).flip(-1) + 0.5) * res
+        frac = ((world - td[keys.MAP_ORIGIN]) / (self.m * self.res)).flip(-1)
         return td.set(keys.GOAL, frac.clamp(0.0, 1.0))

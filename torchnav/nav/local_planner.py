@@ -45,28 +45,18 @@ from __future__ import annotations
 import math
 
 import torch
-import torch.nn.functional as F
 from tensordict import TensorDictBase
 from torchrl.data import Composite, Unbounded
 from torchrl.envs.transforms import Transform
 
 from torchnav import keys
 from torchnav.categories import GOAL_CATEGORIES
+from torchnav.nav.dilation import disk_dilation
 from torchnav.nav.grid_distance import distance_fields
 from torchnav.perception.semantic_map import OBSTACLE, PAST
 from torchnav.sim.env import FORWARD, LEFT, RIGHT, STOP
 
 REPLAN = ("lazy", "always")
-
-
-def disk_dilation(mask: torch.Tensor, radius: int) -> torch.Tensor:
-    """Return (B, M, M) ``mask`` dilated by a disk of ``radius`` cells (0: unchanged)."""
-    if radius <= 0:
-        return mask
-    k = torch.arange(-radius, radius + 1, device=mask.device)
-    disk = ((k[:, None] ** 2 + k[None, :] ** 2) <= radius * radius + radius).float()
-    out = F.conv2d(mask[:, None].float(), disk[None, None], padding=radius)
-    return out[:, 0] > 0.5
 
 
 def heading_action(delta: torch.Tensor, yaw: torch.Tensor, threshold: float) -> torch.Tensor:
@@ -200,8 +190,9 @@ class LocalPlanner(Transform):
         point = torch.zeros(b, m, m, dtype=torch.bool, device=lm.device)
         rc = goal_rc.clamp(0, m - 1)
         point[torch.arange(b, device=lm.device), rc[:, 0], rc[:, 1]] = True
-        cells = torch.where(found[:, None, None], disk_dilation(cat, self.goal_r), point)
-        return cells, found
+        if bool(found.any()):
+            point = torch.where(found[:, None, None], disk_dilation(cat, self.goal_r), point)
+        return point, found
 
     def _needs_plan(self, trav: torch.Tensor, goal: torch.Tensor, here: torch.Tensor,
                     moved: torch.Tensor) -> torch.Tensor:

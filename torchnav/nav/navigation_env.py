@@ -3,9 +3,9 @@
 ``navigation_env`` composes the whole low-level loop and the macro step, in the order
 of DESIGN.md section 2 (each stage a TorchRL transform, each enhancement optional):
 
-    ObjectNavEnv -> RenderRGBD -> Detect -> SemanticMap -> [RemappingMask]
-      -> TraceRecorder -> [UntrapHelper] -> LocalPlanner -> [DynamicGoalSelection]
-      -> MacroStep -> GoalToWorld
+    MacroStep(ObjectNavEnv -> RenderRGBD -> Detect -> SemanticMap -> [RemappingMask]
+              -> TraceRecorder -> [UntrapHelper] -> LocalPlanner -> [DynamicGoalSelection])
+      -> GoalToWorld
 
 Inverse transforms run right to left, so a step turns the policy's ``goal`` into
 ``goal_world``, repeats the inner loop (goal selection, planner, untrap, env, render,
@@ -46,7 +46,7 @@ def goal_policy(name: str, map_size: int = 240, seed: int = 0):
     if name not in POLICIES:
         raise ValueError(f"policy={name!r}; allowed: {list(POLICIES)}")
     if name.startswith("frontier"):
-        return FrontierGoal(selection=name.partition("_")[2] or "default")
+        return FrontierGoal(selection=name.partition("_")[2] or "default", map_size=map_size)
     if name == "corner":
         return CornerGoal(map_size=map_size, seed=seed)
     return RandomGoal(seed=seed)
@@ -67,5 +67,5 @@ def navigation_env(split: str = "val_mini", num_envs: int = 1, map_size: int = 2
     stages += [UntrapHelper()] if untrap else []
     stages += [LocalPlanner(replan=replan)]
     stages += [DynamicGoalSelection()] if dynamic_goal else []
-    stages += [MacroStep(macro_steps), GoalToWorld(map_size)]
-    return TransformedEnv(base, Compose(*stages))
+    low = TransformedEnv(base, Compose(*stages))
+    return TransformedEnv(MacroStep(low, macro_steps), GoalToWorld(map_size))

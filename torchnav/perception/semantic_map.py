@@ -6,7 +6,8 @@ obstacles (>= 1 point per cell), any valid point marks the cell explored (>= 1) 
 category needs >= 5 points in a cell. Frames are accumulated (max) into a global map
 of ``2 M`` cells centred on the agent's start; ``local_map`` is the M x M window,
 re-centred on the agent every ``recentre_every`` steps (one goal step; ``local_map_origin``
-is the world x, y of its cell (0, 0) corner, rows growing with y), and
+is the world x, y of its cell (0, 0) corner, rows growing with y; ``global_map_origin``
+that of the global map), and
 ``global_map`` is the global map's first four channels max-pooled 2x to M x M (the
 "global 4" of the policy's standard input). Maps are uint8 0/1: a step writes a copy
 of the window, and at B = 16, M = 240 a float32 copy alone costs 19 ms.
@@ -257,6 +258,7 @@ class SemanticMap(Transform):
         td.set(keys.LOCAL_MAP, local)
         td.set(keys.MAP_ORIGIN, self.window_origin())
         td.set(keys.GLOBAL_MAP, self.pooled.clone())
+        td.set(keys.GLOBAL_MAP_ORIGIN, self.origin.clone())
         if self.aug.stairs:
             td.set(keys.STAIR_MAP, self.local[:, STAIRS].clone())
         if self.height:
@@ -305,6 +307,7 @@ class SemanticMap(Transform):
         observation_spec[keys.LOCAL_MAP] = Bounded(0, 1, (*b, NUM_MAP_CHANNELS, m, m), **u8)
         observation_spec[keys.GLOBAL_MAP] = Bounded(0, 1, (*b, NUM_POOLED, m, m), **u8)
         observation_spec[keys.MAP_ORIGIN] = Unbounded((*b, 2), device=dev)
+        observation_spec[keys.GLOBAL_MAP_ORIGIN] = Unbounded((*b, 2), device=dev)
         if self.aug.stairs:
             observation_spec[keys.STAIR_MAP] = Bounded(0, 1, (*b, m, m), **u8)
         if self.height:

@@ -1,0 +1,4 @@
+name: all
+untrap: true
+dynamic_goal: true
+remapping: true

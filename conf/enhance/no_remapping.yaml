@@ -1,0 +1,4 @@
+name: no_remapping
+untrap: true
+dynamic_goal: true
+remapping: false

@@ -1,0 +1,4 @@
+name: no_untrap
+untrap: false
+dynamic_goal: true
+remapping: true

@@ -1,0 +1,4 @@
+name: none
+untrap: false
+dynamic_goal: false
+remapping: false

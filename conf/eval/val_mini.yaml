@@ -1,0 +1,8 @@
+split: val_mini
+num_envs: 8
+num_episodes: null  # null: the whole split
+macro_steps: 25
+max_steps: 500
+replan: lazy  # lazy | always (the reference planner)
+compile: false  # torch.compile the renderer
+video: false  # write an mp4 of the first episode (frames, map, goal)

@@ -1,0 +1,3 @@
+name: m240
+map_size: 240
+augment: false

@@ -1,0 +1,3 @@
+name: m240_aug
+map_size: 240
+augment: true

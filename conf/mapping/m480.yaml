@@ -1,0 +1,3 @@
+name: m480
+map_size: 480
+augment: false

@@ -1,0 +1,1 @@
+name: frontier_farthest

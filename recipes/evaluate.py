@@ -1,0 +1,104 @@
+"""Evaluate a navigation chain on a benchmark split; print and save the metrics table.
+
+    python recipes/evaluate.py                       # frontier + gt detector, val_mini
+    python recipes/evaluate.py eval=val              # the full 1000-episode split
+    python recipes/evaluate.py policy=corner enhance=no_untrap mapping=m480
+
+Configuration: conf/evaluate.yaml and its groups. Results go to ``out_dir``:
+``episodes.jsonl`` (one line per episode: id, category, metrics, steps, path length,
+failure mode), ``summary.md`` / ``.csv`` / ``.json`` and ``failures.json``. A killed run
+started again with the same configuration continues where it stopped and ends with
+the same table; another configuration in the same ``out_dir`` is refused.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import time
+from collections import Counter
+from pathlib import Path
+
+import hydra
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from torchnav.eval.failures import FAILURE_MODES
+from torchnav.eval.metrics import METRIC_NAMES, episode_metrics, summarize
+from torchnav.eval.results_store import ResultsStore
+from torchnav.eval.runner import iter_episodes, objectnav_env, traces
+from torchnav.eval.table import markdown_table
+from torchnav.nav.navigation_env import goal_policy, navigation_env
+
+
+def episode_row(rec) -> dict:
+    """Return the JSON record of one finished episode."""
+    per = episode_metrics(traces([rec]))
+    row = {"episode_index": rec.episode_index, "episode_id": rec.episode_id,
+           "scene_id": rec.scene_id, "category": rec.object_category,
+           "geodesic_distance": rec.geodesic_distance, "steps": rec.num_steps,
+           "path_length": float(rec.path_length[-1]), "failure": rec.failure}
+    row.update({k: float(v[0]) for k, v in per.items()})
+    return row
+
+
+def write_summary(store: ResultsStore, name: str) -> str:
+    """Write summary.{md,csv,json} and failures.json from every stored record."""
+    rows = [store.records[i] for i in sorted(store.records)]
+    per = {k: torch.tensor([r[k] for r in rows]) for k in METRIC_NAMES}
+    summary = dict(summarize(per), name=name)
+    table = markdown_table([summary])
+    out = store.dir
+    (out / "summary.md").write_text(table + "\n")
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    with open(out / "summary.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(summary))
+        w.writeheader()
+        w.writerow(summary)
+    counts = Counter(r["failure"] for r in rows)
+    failures = {m: counts.get(m, 0) for m in FAILURE_MODES if counts.get(m, 0)}
+    (out / "failures.json").write_text(json.dumps(failures, indent=1))
+    return table + "\n\nepisode outcomes: " + ", ".join(f"{k} {v}" for k, v in failures.items())
+
+
+@hydra.main(config_path="../conf", config_name="evaluate", version_base=None)
+def main(cfg: DictConfig) -> None:
+    torch.set_num_threads(2)
+    torch.manual_seed(cfg.seed)
+    e = cfg.eval
+    run_cfg = OmegaConf.to_container(cfg, resolve=True)
+    run_cfg.pop("progress")
+    store = ResultsStore(Path(cfg.out_dir), run_cfg)
+    env = navigation_env(e.split, num_envs=e.num_envs, map_size=cfg.mapping.map_size,
+                         detector=cfg.detector.name,
+                         detector_options=OmegaConf.to_container(cfg.detector.options),
+                         augment=cfg.mapping.augment, untrap=cfg.enhance.untrap,
+                         dynamic_goal=cfg.enhance.dynamic_goal,
+                         remapping=cfg.enhance.remapping, macro_steps=e.macro_steps,
+                         replan=e.replan, compile=e.compile, max_steps=e.max_steps,
+                         seed=cfg.seed)
+    source = objectnav_env(env).source
+    total = len(source) if e.num_episodes is None else int(e.num_episodes)
+    if not 0 < total <= len(source):
+        raise ValueError(f"eval.num_episodes={e.num_episodes}: must be in 1..{len(source)}")
+    source.skip = {i for i in store.done if i < total} | set(range(total, len(source)))
+    todo = total - len(store.done & set(range(total)))
+    if store.done:
+        print(f"resuming {store.dir}: {total - todo} of {total} episodes already done")
+    policy = goal_policy(cfg.policy.name, cfg.mapping.map_size, cfg.seed)
+    t0, steps = time.perf_counter(), 0
+    if todo:
+        for rec in iter_episodes(env, policy, todo, progress=cfg.progress):
+            store.append(episode_row(rec))
+            steps += rec.num_steps
+    wall = time.perf_counter() - t0
+    name = f"{cfg.policy.name} / {cfg.detector.name} / {cfg.mapping.name} / {cfg.enhance.name}"
+    print(write_summary(store, f"{name} / {e.split}"))
+    if todo:
+        print(f"\n{todo} episodes, {steps} low-level steps in {wall:.0f} s "
+              f"({steps / wall:.0f} steps/s, B={e.num_envs})")
+    print(f"wrote {store.dir}/summary.md, summary.csv, summary.json, episodes.jsonl")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,82 @@
+"""Evaluation results on disk: one JSON line per episode, resumable, never double-counted.
+
+A run directory holds ``config.json`` (the run's configuration) and ``episodes.jsonl``.
+Each finished episode is appended as one line and flushed to disk, so a killed run
+loses at most the episodes in flight; a torn last line is dropped on reopening.
+Reopening with another configuration is refused, naming the fields that differ.
+
+>>> import tempfile
+>>> d = tempfile.mkdtemp()
+>>> store = ResultsStore(d, {"policy": "frontier"})
+>>> store.append({"episode_index": 3, "success": 1.0})
+>>> sorted(ResultsStore(d, {"policy": "frontier"}).done)
+[3]
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+
+def _diff(old: dict, new: dict, prefix: str = "") -> list[str]:
+    out = []
+    for k in sorted(set(old) | set(new)):
+        a, b = old.get(k), new.get(k)
+        if isinstance(a, dict) and isinstance(b, dict):
+            out += _diff(a, b, f"{prefix}{k}.")
+        elif a != b:
+            out.append(f"{prefix}{k}: {a!r} in the stored run, {b!r} now")
+    return out
+
+
+class ResultsStore:
+    """Append-only per-episode records of one evaluation run; see the module doc."""
+
+    def __init__(self, directory: str | Path, config: dict):
+        self.dir = Path(directory)
+        self.dir.mkdir(parents=True, exist_ok=True)
+        cfg_path = self.dir / "config.json"
+        if cfg_path.exists():
+            stored = json.loads(cfg_path.read_text())
+            diff = _diff(stored, config)
+            if diff:
+                raise ValueError(f"resume: {self.dir} holds a run with another config ("
+                                 + "; ".join(diff) + "); use another out_dir")
+        else:
+            tmp = cfg_path.with_suffix(".tmp")
+            tmp.write_text(json.dumps(config, indent=1, sort_keys=True))
+            os.replace(tmp, cfg_path)
+        self.path = self.dir / "episodes.jsonl"
+        self.records: dict[int, dict] = {}
+        if self.path.exists():
+            lines = self.path.read_text().splitlines(keepends=True)
+            good = []
+            for line in lines:
+                try:
+                    rec = json.loads(line)
+                except json.JSONDecodeError:
+                    break  # a torn last line from a killed run
+                if not line.endswith("\n"):
+                    break
+                self.records.setdefault(int(rec["episode_index"]), rec)
+                good.append(line)
+            if len(good) != len(lines):
+                self.path.write_text("".join(good))
+
+    @property
+    def done(self) -> set[int]:
+        """Episode indices already recorded."""
+        return set(self.records)
+
+    def append(self, record: dict) -> None:
+        """Write one episode's record (ignored if its index is already recorded)."""
+        index = int(record["episode_index"])
+        if index in self.records:
+            return
+        with open(self.path, "a") as f:
+            f.write(json.dumps(record) + "\n")
+            f.flush()
+            os.fsync(f.fileno())
+        self.records[index] = record
