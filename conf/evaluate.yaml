@@ -11,6 +11,7 @@ defaults:
 seed: 0
 out_dir: outputs/eval/${eval.split}-${policy.name}-${detector.name}-${mapping.name}-${enhance.name}
 progress: true
+threads: 2  # torch CPU threads; use 1 when other jobs share the cores
 
 hydra:
   run:

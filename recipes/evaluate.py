@@ -29,6 +29,7 @@ from torchnav.eval.results_store import ResultsStore
 from torchnav.eval.runner import iter_episodes, objectnav_env, traces
 from torchnav.eval.table import markdown_table
 from torchnav.nav.navigation_env import goal_policy, navigation_env
+from torchnav.sim.scene_store import SceneStore
 
 
 def episode_row(rec) -> dict:
@@ -61,13 +62,17 @@ def write_summary(store: ResultsStore, name: str) -> str:
     return table + "\n\nepisode outcomes: " + ", ".join(f"{k} {v}" for k, v in failures.items())
 
 
-@hydra.main(config_path="../conf", config_name="evaluate", version_base=None)
-def main(cfg: DictConfig) -> None:
-    torch.set_num_threads(2)
+def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> str:
+    """Run (or resume) the evaluation ``cfg`` describes; return the printed report.
+
+    ``store`` shares already built scenes between runs of one process."""
+    torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)
     e = cfg.eval
     run_cfg = OmegaConf.to_container(cfg, resolve=True)
-    run_cfg.pop("progress")
+    for k in ("progress", "threads"):  # how a run is watched, not what it computes
+        run_cfg.pop(k)
+    run_cfg["eval"].pop("num_episodes")  # a run may be extended
     store = ResultsStore(Path(cfg.out_dir), run_cfg)
     env = navigation_env(e.split, num_envs=e.num_envs, map_size=cfg.mapping.map_size,
                          detector=cfg.detector.name,
@@ -76,7 +81,7 @@ def main(cfg: DictConfig) -> None:
                          dynamic_goal=cfg.enhance.dynamic_goal,
                          remapping=cfg.enhance.remapping, macro_steps=e.macro_steps,
                          replan=e.replan, compile=e.compile, max_steps=e.max_steps,
-                         seed=cfg.seed)
+                         seed=cfg.seed, store=store)
     source = objectnav_env(env).source
     total = len(source) if e.num_episodes is None else int(e.num_episodes)
     if not 0 < total <= len(source):
@@ -93,11 +98,16 @@ def main(cfg: DictConfig) -> None:
             steps += rec.num_steps
     wall = time.perf_counter() - t0
     name = f"{cfg.policy.name} / {cfg.detector.name} / {cfg.mapping.name} / {cfg.enhance.name}"
-    print(write_summary(store, f"{name} / {e.split}"))
+    report = write_summary(store, f"{name} / {e.split}")
     if todo:
-        print(f"\n{todo} episodes, {steps} low-level steps in {wall:.0f} s "
-              f"({steps / wall:.0f} steps/s, B={e.num_envs})")
-    print(f"wrote {store.dir}/summary.md, summary.csv, summary.json, episodes.jsonl")
+        report += (f"\n\n{todo} episodes, {steps} low-level steps in {wall:.0f} s "
+                   f"({steps / wall:.0f} steps/s, B={e.num_envs})")
+    return report + f"\nwrote {store.dir}/summary.md, summary.csv, summary.json, episodes.jsonl"
+
+
+@hydra.main(config_path="../conf", config_name="evaluate", version_base=None)
+def main(cfg: DictConfig) -> None:
+    print(evaluate(cfg))
 
 
 if __name__ == "__main__":

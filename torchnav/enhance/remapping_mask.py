@@ -43,8 +43,8 @@ class RemappingMask(Transform):
         self.count: torch.Tensor | None = None
 
     def _semantic_map(self) -> SemanticMap:
-        chain = self.container  # the original transforms (``parent`` holds clones)
-        found = [t for t in (chain.transforms if isinstance(chain, Compose) else [])
+        chain = self.container.transform  # the originals (``parent`` holds clones)
+        found = [t for t in (chain.transforms if isinstance(chain, Compose) else [chain])
                  if isinstance(t, SemanticMap)]
         if not found:
             raise ValueError("RemappingMask needs a SemanticMap before it in the chain")

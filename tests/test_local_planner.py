@@ -1,0 +1,112 @@
+"""LocalPlanner: exact distance fields, lazy replanning matches replanning every step."""
+
+import heapq
+import math
+
+import numpy as np
+import pytest
+import torch
+from torchrl.envs import Compose, TransformedEnv
+
+from torchnav import keys
+from torchnav.categories import GOAL_CATEGORIES
+from torchnav.nav.dilation import disk_dilation
+from torchnav.nav.grid_distance import distance_fields
+from torchnav.nav.local_planner import LocalPlanner
+from torchnav.perception.semantic_map import SemanticMap
+from torchnav.sim.env import ObjectNavEnv
+from torchnav.sim.render_rgbd import RenderRGBD
+
+
+def reference_field(trav: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """Plain heapq Dijkstra with the same moves (no corner cutting)."""
+    m = trav.shape[0]
+    trav = trav | goal
+    dist = np.full(trav.shape, np.inf)
+    heap = [(0.0, r, c) for r, c in zip(*np.nonzero(goal), strict=True)]
+    for _, r, c in heap:
+        dist[r, c] = 0.0
+    heapq.heapify(heap)
+    while heap:
+        d, r, c = heapq.heappop(heap)
+        if d > dist[r, c]:
+            continue
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                rr, cc = r + dr, c + dc
+                if (dr, dc) == (0, 0) or not (0 <= rr < m and 0 <= cc < m) or not trav[rr, cc]:
+                    continue
+                if not (trav[r + dr, c] and trav[r, c + dc]):
+                    continue
+                nd = d + math.hypot(dr, dc)
+                if nd < dist[rr, cc]:
+                    dist[rr, cc] = nd
+                    heapq.heappush(heap, (nd, rr, cc))
+    return dist
+
+
+def test_distance_fields_equal_a_reference_dijkstra():
+    gen = torch.Generator().manual_seed(0)
+    trav = torch.rand(3, 30, 30, generator=gen) > 0.25
+    goal = torch.zeros(3, 30, 30, dtype=torch.bool)
+    goal[0, 3, 4] = goal[1, 20, 25] = goal[1, 2, 2] = True  # grid 2 has no goal
+    field = distance_fields(trav, goal, resolution=1.0).double().numpy()
+    for i in range(3):
+        ref = reference_field(trav[i].numpy(), goal[i].numpy())
+        assert np.array_equal(np.isinf(field[i]), np.isinf(ref))
+        ok = np.isfinite(ref)
+        np.testing.assert_allclose(field[i][ok], ref[ok], atol=1e-4)
+    assert np.isinf(field[2]).all()
+
+
+def test_distance_fields_reject_bad_shapes():
+    with pytest.raises(ValueError, match="traversable"):
+        grid = torch.ones(2, 4, 5, dtype=torch.bool)
+        distance_fields(grid, grid)
+
+
+def test_disk_dilation_with_all_rectangles_is_the_exact_disk():
+    for r in (1, 3, 7):
+        m = torch.zeros(1, 21, 21, dtype=torch.bool)
+        m[0, 10, 10] = True
+        k = torch.arange(-r, r + 1)
+        disk = (k[:, None] ** 2 + k[None, :] ** 2) <= r * r + r
+        out = disk_dilation(m, r, rectangles=r + 1)[0]
+        assert torch.equal(out[10 - r:11 + r, 10 - r:11 + r], disk)
+        assert int(out.sum()) == int(disk.sum())
+
+
+def _goal_point(env: ObjectNavEnv, i: int) -> torch.Tensor:
+    ep = env.episodes[i]
+    house = env.store.scene(ep.scene_id).house
+    cat = GOAL_CATEGORIES[ep.goal]
+    obj = next(o for o in house.objects if o.semantic == cat and o.storey == ep.floor_id)
+    x0, y0, x1, y1 = obj.bbox[:4]
+    return torch.tensor([(x0 + x1) / 2, (y0 + y1) / 2])
+
+
+def _drive(store, replan: str, episodes: int = 4, steps: int = 150) -> list[float]:
+    """Path length until the agent is within 1 m of a goal object (or ``steps``)."""
+    base = ObjectNavEnv("val_mini", num_envs=episodes, store=store, max_steps=steps + 1)
+    env = TransformedEnv(base, Compose(RenderRGBD(), SemanticMap(semantic_key=keys.SEMANTIC_GT),
+                                       LocalPlanner(replan=replan)))
+    td = env.reset()
+    goal = torch.stack([_goal_point(base, i) for i in range(episodes)])
+    length = torch.full((episodes,), float("nan"))
+    for _ in range(steps):
+        td = env.step(td.set(keys.GOAL_WORLD, goal))["next"]
+        near = (td[keys.POSE][:, :2] - goal).norm(dim=-1) < 1.0
+        length = torch.where(near & length.isnan(), td[keys.PATH_LENGTH], length)
+    return torch.where(length.isnan(), td[keys.PATH_LENGTH], length).tolist()
+
+
+def test_lazy_replanning_path_lengths_match_replanning_every_step(store):
+    lazy, always = _drive(store, "lazy"), _drive(store, "always")
+    for a, b in zip(lazy, always, strict=True):
+        assert abs(a - b) <= 0.05 * b + 0.25, (lazy, always)
+    assert abs(sum(lazy) - sum(always)) <= 0.05 * sum(always)
+
+
+def test_planner_rejects_unknown_replan_mode():
+    with pytest.raises(ValueError, match="replan"):
+        LocalPlanner(replan="sometimes")

@@ -1,0 +1,59 @@
+"""MacroStep: K low-level steps per step, masked early stop, summed rewards, Collector."""
+
+import torch
+from tensordict import TensorDictBase
+from torchrl.collectors import Collector
+from torchrl.envs import Compose, Transform, TransformedEnv
+from torchrl.envs.utils import check_env_specs
+
+from torchnav import keys
+from torchnav.nav.macro_step import MacroStep
+from torchnav.nav.navigation_env import goal_policy, navigation_env
+from torchnav.sim.env import FORWARD, LEFT, ObjectNavEnv
+
+
+class StepReward(Transform):
+    """Reward 1 for every low-level step, to see MacroStep's sum."""
+
+    def _step(self, td: TensorDictBase, next_td: TensorDictBase) -> TensorDictBase:
+        return next_td.set("reward", torch.ones_like(next_td["reward"]))
+
+
+def _low(store, max_steps):
+    return TransformedEnv(ObjectNavEnv("val_mini", num_envs=2, store=store, max_steps=max_steps),
+                          Compose(StepReward()))
+
+
+def test_macro_step_runs_k_steps_and_stops_at_done(store):
+    env = MacroStep(_low(store, max_steps=7), steps=5)
+    td = env.reset().set(keys.ACTION, torch.tensor([LEFT, LEFT]))
+    out = env.step(td)["next"]
+    assert out[keys.MACRO_STEPS].tolist() == [5, 5]
+    assert out["reward"].view(-1).tolist() == [5.0, 5.0]
+    out = env.step(out.set(keys.ACTION, torch.tensor([LEFT, LEFT])))["next"]
+    assert out[keys.MACRO_STEPS].tolist() == [2, 2]  # the step limit ends the episodes
+    assert out[keys.EPISODE_STEPS].tolist() == [7, 7]
+    assert out["reward"].view(-1).tolist() == [2.0, 2.0]
+    assert out["done"].all()
+
+
+def test_macro_step_masks_an_env_that_stops_early(store):
+    env = MacroStep(_low(store, max_steps=50), steps=5)
+    td = env.reset().set(keys.ACTION, torch.tensor([0, FORWARD]))  # env 0 calls stop
+    out = env.step(td)["next"]
+    assert out[keys.MACRO_STEPS].tolist() == [1, 5]
+    assert out["reward"].view(-1).tolist() == [1.0, 5.0]
+    assert out["done"].view(-1).tolist() == [True, False]
+
+
+def test_navigation_chain_passes_check_env_specs_and_runs_in_a_collector(store):
+    env = navigation_env("val_mini", num_envs=2, macro_steps=2, max_steps=6, store=store)
+    check_env_specs(env)
+    policy = goal_policy("frontier")
+    collector = Collector(env, policy, frames_per_batch=4, total_frames=8,
+                          auto_register_policy_transforms=False)
+    batches = list(collector)
+    collector.shutdown()
+    assert len(batches) == 2
+    assert batches[0]["next", keys.MACRO_STEPS].max() <= 2
+    assert batches[0][keys.GOAL].shape == (2, 2, 2)
