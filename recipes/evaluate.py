@@ -73,7 +73,7 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> str:
     for k in ("progress", "threads"):  # how a run is watched, not what it computes
         run_cfg.pop(k)
     run_cfg["eval"].pop("num_episodes")  # a run may be extended
-    store = ResultsStore(Path(cfg.out_dir), run_cfg)
+    results = ResultsStore(Path(cfg.out_dir), run_cfg)
     env = navigation_env(e.split, num_envs=e.num_envs, map_size=cfg.mapping.map_size,
                          detector=cfg.detector.name,
                          detector_options=OmegaConf.to_container(cfg.detector.options),
@@ -86,23 +86,23 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> str:
     total = len(source) if e.num_episodes is None else int(e.num_episodes)
     if not 0 < total <= len(source):
         raise ValueError(f"eval.num_episodes={e.num_episodes}: must be in 1..{len(source)}")
-    source.skip = {i for i in store.done if i < total} | set(range(total, len(source)))
-    todo = total - len(store.done & set(range(total)))
-    if store.done:
-        print(f"resuming {store.dir}: {total - todo} of {total} episodes already done")
+    source.skip = {i for i in results.done if i < total} | set(range(total, len(source)))
+    todo = total - len(results.done & set(range(total)))
+    if results.done:
+        print(f"resuming {results.dir}: {total - todo} of {total} episodes already done")
     policy = goal_policy(cfg.policy.name, cfg.mapping.map_size, cfg.seed)
     t0, steps = time.perf_counter(), 0
     if todo:
         for rec in iter_episodes(env, policy, todo, progress=cfg.progress):
-            store.append(episode_row(rec))
+            results.append(episode_row(rec))
             steps += rec.num_steps
     wall = time.perf_counter() - t0
     name = f"{cfg.policy.name} / {cfg.detector.name} / {cfg.mapping.name} / {cfg.enhance.name}"
-    report = write_summary(store, f"{name} / {e.split}")
+    report = write_summary(results, f"{name} / {e.split}")
     if todo:
         report += (f"\n\n{todo} episodes, {steps} low-level steps in {wall:.0f} s "
                    f"({steps / wall:.0f} steps/s, B={e.num_envs})")
-    return report + f"\nwrote {store.dir}/summary.md, summary.csv, summary.json, episodes.jsonl"
+    return report + f"\nwrote {results.dir}/summary.md, summary.csv, summary.json, episodes.jsonl"
 
 
 @hydra.main(config_path="../conf", config_name="evaluate", version_base=None)

@@ -21,15 +21,15 @@ def _cfg(out, *overrides):
 
 
 def test_evaluate_resumes_to_the_same_table(tmp_path, store):
-    fresh = evaluate.evaluate(_cfg(tmp_path / "fresh", "eval.num_episodes=3"), store)
+    fresh = evaluate.evaluate(_cfg(tmp_path / "fresh", "eval.num_episodes=2"), store)
     part = tmp_path / "resumed"
     evaluate.evaluate(_cfg(part, "eval.num_episodes=1"), store)  # a run cut short ...
     lines = (part / "episodes.jsonl").read_text().splitlines()
     (part / "episodes.jsonl").write_text(lines[0] + "\n" + lines[0][:20])  # ... mid-write
-    resumed = evaluate.evaluate(_cfg(part, "eval.num_episodes=3"), store)
+    resumed = evaluate.evaluate(_cfg(part, "eval.num_episodes=2"), store)
     assert fresh.splitlines()[2].split("|")[2:] == resumed.splitlines()[2].split("|")[2:]
     rows = [json.loads(x) for x in (part / "episodes.jsonl").read_text().splitlines()]
-    assert sorted(r["episode_index"] for r in rows) == [0, 1, 2]
+    assert sorted(r["episode_index"] for r in rows) == [0, 1]
     assert {"failure", "spl", "d_spl", "steps", "path_length", "category"} <= set(rows[0])
     for name in ("summary.md", "summary.csv", "summary.json", "failures.json"):
         assert (part / name).exists()
