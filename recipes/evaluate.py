@@ -30,6 +30,7 @@ from torchnav.eval.runner import iter_episodes, objectnav_env, traces
 from torchnav.eval.table import markdown_table
 from torchnav.nav.navigation_env import goal_policy, navigation_env
 from torchnav.sim.scene_store import SceneStore
+from torchnav.viz.episode_video import EpisodeVideo
 
 
 def episode_row(rec) -> dict:
@@ -81,7 +82,7 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> str:
                          dynamic_goal=cfg.enhance.dynamic_goal,
                          remapping=cfg.enhance.remapping, macro_steps=e.macro_steps,
                          replan=e.replan, compile=e.compile, max_steps=e.max_steps,
-                         seed=cfg.seed, store=store)
+                         seed=cfg.seed, video=e.video, store=store)
     source = objectnav_env(env).source
     total = len(source) if e.num_episodes is None else int(e.num_episodes)
     if not 0 < total <= len(source):
@@ -99,6 +100,11 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> str:
     wall = time.perf_counter() - t0
     name = f"{cfg.policy.name} / {cfg.detector.name} / {cfg.mapping.name} / {cfg.enhance.name}"
     report = write_summary(results, f"{name} / {e.split}")
+    if e.video:
+        video = next(t for t in env.base_env.env.transform if isinstance(t, EpisodeVideo))
+        if video.frames:
+            written = video.write(results.dir / "episode.mp4")
+            report += f"\nvideo of the first episode run: {written}"
     if todo:
         report += (f"\n\n{todo} episodes, {steps} low-level steps in {wall:.0f} s "
                    f"({steps / wall:.0f} steps/s, B={e.num_envs})")

@@ -37,6 +37,7 @@ from torchnav.perception.semantic_map import SemanticMap
 from torchnav.sim.env import ObjectNavEnv
 from torchnav.sim.render_rgbd import RenderRGBD
 from torchnav.sim.scene_store import SceneStore
+from torchnav.viz.episode_video import EpisodeVideo
 
 POLICIES = ("frontier", "frontier_nearest", "frontier_farthest", "corner", "random")
 
@@ -57,15 +58,19 @@ def navigation_env(split: str = "val_mini", num_envs: int = 1, map_size: int = 2
                    augment: bool = False, untrap: bool = True, dynamic_goal: bool = True,
                    remapping: bool = True, macro_steps: int = 25, replan: str = "lazy",
                    compile: bool = False, max_steps: int = 500, seed: int = 0,
+                   video: bool = False,
                    store: SceneStore | None = None) -> TransformedEnv:
-    """Return the full navigation env (high-level action ``goal``); see the module doc."""
+    """Return the full navigation env (high-level action ``goal``); see the module doc.
+
+    ``video=True`` adds an :class:`EpisodeVideo` of env 0's first episode."""
     base = ObjectNavEnv(split, num_envs=num_envs, max_steps=max_steps, seed=seed, store=store)
     stages = [RenderRGBD(compile=compile), Detect(detector, **(detector_options or {})),
               SemanticMap(map_size, augment=augment)]
     stages += [RemappingMask()] if remapping else []
     stages += [TraceRecorder()]
     stages += [UntrapHelper()] if untrap else []
-    stages += [LocalPlanner(replan=replan)]
+    planner = LocalPlanner(replan=replan)
+    stages += [planner] + ([EpisodeVideo(planner)] if video else [])
     stages += [DynamicGoalSelection()] if dynamic_goal else []
     low = TransformedEnv(base, Compose(*stages))
     return TransformedEnv(MacroStep(low, macro_steps), GoalToWorld(map_size))
