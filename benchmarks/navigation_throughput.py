@@ -16,12 +16,12 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import time
 from collections import defaultdict
 from pathlib import Path
 
 import torch
+from report import machine, write_report
 
 from torchnav.nav.local_planner import LocalPlanner
 from torchnav.nav.navigation_env import goal_policy, navigation_env
@@ -90,19 +90,12 @@ def main() -> None:
             shares["rest"] = 1.0 - sum(shares.values())
             rows.append((batch, map_size, r["steps_per_s"], shares))
             print(rows[-1], flush=True)
-    names = ("render", "detect", "map", "plan", "policy", "rest")
-    lines = [f"# torchnav navigation throughput ({time.strftime('%Y-%m-%d')}, "
-             f"{platform.processor() or platform.machine()}, {torch.get_num_threads()} threads, "
-             f"torch {torch.__version__}, CPU, renderer {'compiled' if args.compile else 'eager'}"
-             f", gt detector, Frontier, all enhancements, val)", "",
-             "| B | M | low-level steps/s | " + " | ".join(names) + " |",
-             "|---|---|---|" + "---|" * len(names)]
-    lines += [f"| {b} | {m} | {v:.0f} | " + " | ".join(f"{s[n]:.0%}" for n in names) + " |"
-              for b, m, v, s in rows]
-    text = "\n".join(lines) + "\n"
-    print(text)
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(text)
+    names = ["render", "detect", "map", "plan", "policy", "rest"]
+    title = (f"torchnav navigation throughput ({machine()}, CPU, renderer "
+             f"{'compiled' if args.compile else 'eager'}, gt detector, Frontier, all "
+             "enhancements, val)")
+    table = [[b, m, f"{v:.0f}"] + [f"{s[n]:.0%}" for n in names] for b, m, v, s in rows]
+    print(write_report(RESULTS, title, ["B", "M", "low-level steps/s"] + names, table))
     print(f"wrote {RESULTS}")
 
 

@@ -1,0 +1,36 @@
+"""Benchmark reports: a titled markdown table, printed and written to results/.
+
+>>> import tempfile, pathlib
+>>> p = pathlib.Path(tempfile.mkdtemp()) / "x.txt"
+>>> print(write_report(p, "demo", ["B", "fps"], [[1, "10"]]))
+# demo
+<BLANKLINE>
+| B | fps |
+|---|---|
+| 1 | 10 |
+<BLANKLINE>
+"""
+
+from __future__ import annotations
+
+import platform
+import time
+from pathlib import Path
+
+import torch
+
+
+def machine() -> str:
+    """Return the date, CPU, thread count and torch build, for a report title."""
+    return (f"{time.strftime('%Y-%m-%d')}, {platform.processor() or platform.machine()}, "
+            f"{torch.get_num_threads()} threads, torch {torch.__version__}")
+
+
+def write_report(path: Path, title: str, header: list[str], rows: list[list]) -> str:
+    """Write ``# title`` and a markdown table to ``path``; return the text."""
+    lines = [f"# {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    text = "\n".join(lines) + "\n"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    return text
