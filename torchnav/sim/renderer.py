@@ -24,7 +24,6 @@ seen, so the result is exact for the scene model.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import torch
@@ -37,6 +36,7 @@ from torchnav.sim.scene_batch import PAD, SceneBatch
 INF = float("inf")
 _EPS = 1e-6
 DEPTH_OUT_OF_RANGE = ("clip", "zero")
+_LIGHT = (0.45, 0.3)
 
 
 @dataclass(frozen=True)
@@ -47,32 +47,31 @@ class RenderSettings:
 
     candidates: int = 8
     pixels_per_pass: int = 8 * 160 * 120
+    band_columns: int = 16
     depth_out_of_range: str = "clip"  # Habitat clips depth to [min_depth, max_depth]
 
     def __post_init__(self) -> None:
-        if self.candidates < 1 or self.pixels_per_pass < 1:
+        if min(self.candidates, self.pixels_per_pass, self.band_columns) < 1:
             raise ValueError(f"candidates={self.candidates}, pixels_per_pass="
-                             f"{self.pixels_per_pass}: both must be >= 1")
+                             f"{self.pixels_per_pass}, band_columns={self.band_columns}: "
+                             "all must be >= 1")
         if self.depth_out_of_range not in DEPTH_OUT_OF_RANGE:
             raise ValueError(f"depth_out_of_range={self.depth_out_of_range!r}; "
                              f"allowed: {list(DEPTH_OUT_OF_RANGE)}")
 
 
-def _column_rays(pose: torch.Tensor, camera: Camera):
-    """Return per-column unit directions (B, W) and the z-depth factor (W,)."""
-    f = camera.focal
-    du = camera.column_offsets(pose.device, torch.float64)
-    ang = pose[:, 2:3].double() - torch.atan(du / f)[None]
-    cos_col = (f / torch.sqrt(f * f + du * du)).float()
-    return torch.cos(ang).float(), torch.sin(ang).float(), cos_col
+class _Rays:
+    """Per-camera constants: column angle offsets (W,) float64, z-depth factor (W,), and the
+    rise per horizontal metre of every pixel ray and its inverse (H, W)."""
 
-
-def _slopes(camera: Camera, device) -> torch.Tensor:
-    """Return (H, W) rise per horizontal metre of every pixel ray."""
-    f = camera.focal
-    du = camera.column_offsets(device, torch.float64)
-    dv = camera.row_offsets(device, torch.float64)
-    return (dv[:, None] / torch.sqrt(f * f + du * du)[None, :]).float()
+    def __init__(self, camera: Camera, device) -> None:
+        f = camera.focal
+        du = camera.column_offsets(device, torch.float64)
+        dv = camera.row_offsets(device, torch.float64)
+        self.angle = torch.atan(du / f)
+        self.cos_col = (f / torch.sqrt(f * f + du * du)).float()
+        self.slopes = (dv[:, None] / torch.sqrt(f * f + du * du)[None, :]).float()
+        self.inv_slope = 1.0 / self.slopes
 
 
 def _slab(x0, y0, x1, y1, ox, oy, dx, dy):
@@ -88,76 +87,116 @@ def _slab(x0, y0, x1, y1, ox, oy, dx, dy):
     return torch.maximum(txn, tyn), torch.minimum(txf, tyf), txn > tyn
 
 
-def footprint_intervals(sb: SceneBatch, ox, oy, dx, dy):
-    """Return t_in, t_out (B, W, P) of each column ray vs each footprint and entry normals."""
-    cx, cy = sb.box[..., 0][:, None], sb.box[..., 1][:, None]
-    hx, hy = sb.box[..., 2][:, None], sb.box[..., 3][:, None]
-    ox, oy = ox[:, None, None], oy[:, None, None]
-    dx, dy = dx[..., None], dy[..., None]
+def _footprints(prim, ox, oy, dx, dy, normals: bool):
+    """Return t_in, t_out, hit (and entry normals nx, ny) of column rays vs footprints.
+
+    ``prim`` (14, ...) columns of the prism table; all arguments broadcast together.
+    """
+    cx, cy, hx, hy, kind = (prim[i] for i in (0, 1, 2, 3, 6))
     b_in, b_out, xface = _slab(cx - hx, cy - hy, cx + hx, cy + hy, ox, oy, dx, dy)
-    zero = torch.zeros_like(b_in)
-    bnx = torch.where(xface, -torch.sign(dx).expand_as(b_in), zero)
-    bny = torch.where(xface, zero, -torch.sign(dy).expand_as(b_in))
-    # cylinders
     px, py = ox - cx, oy - cy
     b = px * dx + py * dy
     disc = b * b - (px * px + py * py - hx * hx)
     root = torch.sqrt(disc.clamp_min(0.0))
     c_in, c_out = -b - root, -b + root
-    cnx, cny = (px + c_in * dx) / hx, (py + c_in * dy) / hx
-    cyl = (sb.kind == CYLINDER)[:, None]
+    cyl = kind == CYLINDER
     t_in = torch.where(cyl, c_in, b_in)
     t_out = torch.where(cyl, c_out, b_out)
-    hit = torch.where(cyl, disc > 0, b_in <= b_out) & (t_out > _EPS) & (sb.kind != PAD)[:, None]
+    hit = torch.where(cyl, disc > 0, b_in <= b_out) & (t_out > _EPS) & (kind != PAD)
+    if not normals:
+        return t_in, t_out, hit
+    zero = torch.zeros_like(b_in)
+    bnx = torch.where(xface, -torch.sign(dx).expand_as(b_in), zero)
+    bny = torch.where(xface, zero, -torch.sign(dy).expand_as(b_in))
+    cnx, cny = (px + c_in * dx) / hx, (py + c_in * dy) / hx
     return t_in, t_out, hit, torch.where(cyl, cnx, bnx), torch.where(cyl, cny, bny)
 
 
-def _hole_columns(sb: SceneBatch, ox, oy, dx, dy) -> torch.Tensor:
+def _hole_columns(holes, ox, oy, dx, dy) -> torch.Tensor:
     """Return (B, W) True where a column ray crosses a stairwell opening."""
-    h = sb.holes[:, None]  # (B, 1, MAX_HOLES, 4)
+    h = holes[:, None]  # (B, 1, MAX_HOLES, 4)
     t_in, t_out, _ = _slab(h[..., 0], h[..., 1], h[..., 2], h[..., 3], ox[:, None, None],
                            oy[:, None, None], dx[..., None], dy[..., None])
     valid = h[..., 0] < h[..., 2]
     return (valid & (t_in <= t_out) & (t_out > 0)).any(-1)
 
 
-def column_candidates(sb: SceneBatch, pose, cam_z, storey, camera: Camera):
-    """Return per-column footprint intervals and the candidate mask; see the module doc."""
-    dx, dy = _column_rays(pose, camera)[:2]
-    ox, oy = pose[:, 0].float(), pose[:, 1].float()
-    t_in, t_out, hit, nx, ny = footprint_intervals(sb, ox, oy, dx, dy)
-    slopes = _slopes(camera, pose.device)
-    s_top, s_bottom = slopes[0][None, :, None], slopes[-1][None, :, None]
-    sz = sb.storey_z.gather(1, storey.view(-1, 1, 1).expand(-1, 1, 2))[:, 0]
-    holes = _hole_columns(sb, ox, oy, dx, dy)
-    lo = torch.where(holes, sb.building_z[:, :1], sz[:, :1])[..., None]
-    hi = torch.where(holes, sb.building_z[:, 1:], sz[:, 1:])[..., None]
-    h = cam_z.float()[:, None, None]
-    z0, z1 = sb.z[..., 0][:, None], sb.z[..., 1][:, None]
-    cone_lo = torch.maximum(h + s_bottom * t_in, lo)
-    cone_hi = torch.minimum(h + s_top * t_in, hi)
-    occluder = hit & (t_in > _EPS) & (z0 <= cone_lo) & (z1 >= cone_hi)
-    t_occ = torch.where(occluder, t_in, torch.full_like(t_in, INF)).amin(-1, keepdim=True)
-    cand = hit & (t_in <= t_occ)
-    key = torch.where(cand, t_in, torch.full_like(t_in, INF))
-    return dict(key=key, t_out=t_out, nx=nx, ny=ny, dx=dx, dy=dy)
+def _candidate_fields(table, idx, valid, ox, oy, dx, dy):
+    """Per-candidate rows for :func:`composite`: t_in, t_out, z0, z1, then the attributes
+    nx, ny, lambert, r, g, b, texture, scale, semantic, instance. ``table`` (N, 14, P),
+    ``idx`` / ``valid`` (N, ...) candidates; rays broadcast with ``idx``."""
+    rows = table.gather(2, idx.flatten(1)[:, None].expand(-1, table.shape[1], -1))
+    rows = rows.view(idx.shape[0], -1, *idx.shape[1:]).unbind(1)  # 14 x (N, ...)
+    t_in, t_out, _, nx, ny = _footprints(rows, ox, oy, dx, dy, normals=True)
+    lambert = 0.62 + 0.3 * (nx * _LIGHT[0] + ny * _LIGHT[1]).clamp_min(0.0)
+    return [torch.where(valid, t_in, INF), torch.where(valid, t_out, -INF), rows[4], rows[5],
+            nx, ny, lambert, *rows[7:]]
 
 
-def composite(t_in, t_out, z0, z1, cam_z, inv_slope):
-    """Return per-pixel nearest hit distance, candidate index and cap flag.
+def _columns(table, bands, band_table, holes, storey_z, building_z, pose, cam_z, storey, dx,
+             dy, s_top, s_bottom, k: int):
+    """Candidates of every column and the first ``k`` of each in prism order (B, K, W).
 
-    Candidates carry K on dim 1: (B, K, W) for whole images with ``cam_z`` (B, 1, 1)
-    and ``inv_slope`` (H, W), giving (B, H, W); or (N, K) for N single columns with
-    ``cam_z`` (N, 1) and ``inv_slope`` (N, H), giving (N, H). A pixel's ray meets
-    candidate k at ``max(t_in, a)`` if that is within ``min(t_out, b)``, where [a, b] is
-    the range of horizontal distance over which the ray's height is in [z0, z1]. The
-    loop over K keeps one running minimum, which compiles to one fused, vectorised
-    kernel; ties go to the lowest k.
+    ``bands`` (B, NB, Pb) and ``band_table`` (B, 14, NB, Pb): the prisms each band of
+    columns may see (:func:`band_prims`). Work is laid out (B, NB, Pb, bw), columns
+    innermost, so reductions over prisms vectorise across columns. Returns the candidate
+    fields (F, B, K, W), the band-local candidate keys (B, NB, Pb, bw) (the prism's
+    band index as float, Pb where not a candidate) and the (B, W) candidate count.
+    ``dx``, ``dy`` (B, W) are the column ray directions (computed outside: compiled, the
+    float64 cos / sin would be recomputed, unvectorised, for every prism).
     """
-    shape = torch.broadcast_shapes(t_in[:, 0].unsqueeze(1).shape, inv_slope.shape)
-    best = torch.full(shape, INF, device=t_in.device)
-    kidx = torch.zeros(shape, dtype=torch.int64, device=t_in.device)
-    cap = torch.zeros(shape, dtype=torch.bool, device=t_in.device)
+    bsz, nb, num = bands.shape
+    ox, oy = pose[:, 0], pose[:, 1]
+    prims = band_table[..., None].unbind(1)  # 14 x (B, NB, Pb, 1)
+    t_in, _, hit = _footprints(prims, ox.view(-1, 1, 1, 1), oy.view(-1, 1, 1, 1),
+                               dx.view(bsz, nb, 1, -1), dy.view(bsz, nb, 1, -1), normals=False)
+    sz = torch.where((storey == 1)[:, None], storey_z[:, 1], storey_z[:, 0])  # no gather
+    holes = _hole_columns(holes, ox, oy, dx, dy)
+    lo = torch.where(holes, building_z[:, :1], sz[:, :1]).view(bsz, nb, 1, -1)
+    hi = torch.where(holes, building_z[:, 1:], sz[:, 1:]).view(bsz, nb, 1, -1)
+    h = cam_z.view(-1, 1, 1, 1)
+    cone_lo = torch.maximum(h + s_bottom.view(nb, 1, -1) * t_in, lo)
+    cone_hi = torch.minimum(h + s_top.view(nb, 1, -1) * t_in, hi)
+    occluder = hit & (t_in > _EPS) & (prims[4] <= cone_lo) & (prims[5] >= cone_hi)
+    t_occ = torch.where(occluder, t_in, torch.full_like(t_in, INF)).amin(2, keepdim=True)
+    # float keys: float min-reductions vectorise, bool masks do not
+    p = torch.arange(num, device=pose.device, dtype=torch.float32)[:, None]
+    key = torch.where(hit & (t_in <= t_occ), p, float(num))
+    prev = torch.full_like(key[:, :, :1], -1.0)
+    idx = []
+    for _ in range(k):  # the next candidate in prism order, num where none is left
+        prev = torch.where(key > prev, key, float(num)).amin(2, keepdim=True)
+        idx.append(prev)
+    local = torch.cat(idx, 2).long()  # (B, NB, K, bw)
+    glob = bands.gather(2, local.clamp_max(num - 1).flatten(2)).view_as(local)
+    valid = (local < num).transpose(1, 2).reshape(bsz, k, -1)
+    fields = _candidate_fields(table, glob.transpose(1, 2).reshape(bsz, k, -1), valid,
+                               ox[:, None, None], oy[:, None, None], dx[:, None], dy[:, None])
+    count = (key < num).sum(2).view(bsz, -1)
+    return torch.stack(fields), key, count  # contiguous fields vectorise
+
+
+def composite(fields, cam_z, inv_slope, state=None):
+    """Return per-pixel nearest hit distance, cap flag and the hit candidate's attributes.
+
+    ``fields`` (see :func:`_candidate_fields`) carry K on dim 1: (B, K, W) for whole
+    images with ``cam_z`` (B, 1, 1) and ``inv_slope`` (H, W), giving (B, H, W); or
+    (N, K) for N single columns with ``cam_z`` (N, 1) and ``inv_slope`` (N, H), giving
+    (N, H). A pixel's ray meets candidate k at ``max(t_in, a)`` if that is within
+    ``min(t_out, b)``, where [a, b] is the range of horizontal distance over which the
+    ray's height is in [z0, z1]. The loop over K keeps one running minimum and selects
+    attributes with ``where`` (a one-hot reduction, no gather), which compiles to one
+    fused, vectorised kernel; ties go to the lowest k. ``state`` continues an earlier
+    call's result (later candidates win only when strictly nearer).
+    """
+    t_in, t_out, z0, z1, *attrs = fields
+    if state is None:
+        shape = torch.broadcast_shapes(t_in[:, 0].unsqueeze(1).shape, inv_slope.shape)
+        best = torch.full(shape, INF, device=t_in.device)
+        zero = torch.zeros(shape, device=t_in.device)
+        state = best, torch.zeros(shape, dtype=torch.bool, device=t_in.device), [zero] * len(
+            attrs)
+    best, cap, sel = state
     dz0, dz1 = z0 - cam_z, z1 - cam_z
     for k in range(t_in.shape[1]):
         ta = dz0[:, k].unsqueeze(1) * inv_slope
@@ -168,9 +207,9 @@ def composite(t_in, t_out, z0, z1, cam_z, inv_slope):
         ok = (enter <= torch.minimum(t_out[:, k].unsqueeze(1), b)) & (enter > _EPS) & (
             enter < best)
         best = torch.where(ok, enter, best)
-        kidx = torch.where(ok, k, kidx)
         cap = torch.where(ok, a > t0, cap)
-    return best, kidx, cap
+        sel = [torch.where(ok, f[:, k].unsqueeze(1), s) for f, s in zip(attrs, sel, strict=True)]
+    return best, cap, sel
 
 
 def _hash(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
@@ -199,93 +238,65 @@ def _pattern(tex, u, v, scale):
     return torch.where(tex == STRIPES, stripes, out)
 
 
-_LIGHT = (0.45, 0.3)
 
-
-def _candidate_rows(sb: SceneBatch, cand, idx):
-    """Gather (t_in, t_out, z0, z1) (B, W, K) of the candidates ``idx`` of every column."""
-    key = cand["key"].gather(-1, idx)
-    t_out = torch.where(torch.isfinite(key), cand["t_out"].gather(-1, idx), -INF)
-    z0 = sb.z[..., 0][:, None].expand_as(cand["key"]).gather(-1, idx)
-    z1 = sb.z[..., 1][:, None].expand_as(cand["key"]).gather(-1, idx)
-    return key, t_out, z0, z1
-
-
-def _first_pass(sb, pose, cam_z, storey, camera, k):
-    """Candidates of every column and the K nearest of each, laid out (B, K, W)."""
-    cand = column_candidates(sb, pose, cam_z, storey, camera)
-    count = torch.isfinite(cand["key"]).sum(-1)  # (B, W)
-    idx = torch.topk(cand["key"], k, dim=-1, largest=False, sorted=True).indices  # (B, W, K)
-    rows = [x.transpose(1, 2).contiguous() for x in (
-        *_candidate_rows(sb, cand, idx), idx, cand["nx"].gather(-1, idx),
-        cand["ny"].gather(-1, idx))]
-    return cand, count, idx, rows
-
-
-def _select(kidx, idx_t, nx_t, ny_t):
-    """Per-pixel prism index and entry normal of the chosen candidates (B, H, W)."""
-    return idx_t.gather(1, kidx), nx_t.gather(1, kidx), ny_t.gather(1, kidx)
-
-
-def _overflow(sb, cand, count, first, pix, cam_z, camera, k):
-    """Composite, K at a time, the candidates beyond the K nearest of crowded columns."""
-    ob, ow = torch.nonzero(count > k, as_tuple=True)
-    if not ob.numel():
-        return pix
-    inv_slope = (1.0 / _slopes(camera, cam_z.device)).t()[ow]  # (Nc, H)
-    keys = cand["key"][ob, ow]
-    rest = keys.scatter(1, first[ob, ow], INF)  # exclude the first pass's K
-    order = torch.sort(rest, dim=-1).indices
-    t_all, z_all = cand["t_out"][ob, ow], sb.z[ob]
-    nx_all, ny_all = cand["nx"][ob, ow], cand["ny"][ob, ow]
-    pix = [x.clone() for x in pix]
-    for start in range(0, int(count.max()) - k, k):
-        sub = order[:, start:start + k]
-        key = keys.gather(1, sub)
-        t_out = torch.where(torch.isfinite(key), t_all.gather(1, sub), -INF)
-        best, kidx, cap = composite(key, t_out, z_all[..., 0].gather(1, sub),
-                                    z_all[..., 1].gather(1, sub), cam_z[ob][:, None], inv_slope)
-        prim = sub.gather(1, kidx)
-        new = [best, prim, cap, nx_all.gather(1, prim), ny_all.gather(1, prim)]
-        better = best < pix[0][ob, :, ow]
-        for cur, val in zip(pix, new, strict=True):
-            cur[ob, :, ow] = torch.where(better, val, cur[ob, :, ow])
-    return pix
-
-
-def _finish(sb, pose, cam_z, cand, pix, camera, depth_mode):
-    """Per-pixel colour, depth and labels (B, H, W) from the chosen hits."""
-    bsz, _, num = cand["key"].shape
-    slopes = _slopes(camera, pose.device)  # (H, W)
-    best, prim, cap, nx, ny = pix
+def _shade(best, cap, sel, px, py, cam_z, dx, dy, slopes, cos_col, camera: Camera,
+           depth_mode: str):
+    """Per-pixel colour, depth and labels from :func:`composite`'s result (no hit: black)."""
+    nx, ny, lambert, r, g, b, tex, scale, semantic, instance = sel
     hitmask = torch.isfinite(best)
     t = torch.where(hitmask, best, torch.zeros_like(best))
-    x = pose[:, 0, None, None] + t * cand["dx"][:, None]
-    y = pose[:, 1, None, None] + t * cand["dy"][:, None]
-    z = cam_z[:, None, None] + t * slopes
-    table = torch.cat([sb.color, sb.texture[..., None].float(), sb.texture_scale[..., None],
-                       sb.semantic[..., None].float(), sb.instance[..., None].float()], -1)
-    flat = (prim + torch.arange(bsz, device=prim.device)[:, None, None] * num).view(-1)
-    attr = table.view(-1, 7)[flat].view(*prim.shape, 7)
+    x, y, z = px + t * dx, py + t * dy, cam_z + t * slopes
     u = torch.where(cap, x, x * -ny + y * nx)
     v = torch.where(cap, y, z)
-    lambert = 0.62 + 0.3 * (nx * _LIGHT[0] + ny * _LIGHT[1]).clamp_min(0.0)
     shade = torch.where(cap, torch.where(slopes < 0, 1.0, 0.72), lambert) * _pattern(
-        attr[..., 3], u, v, attr[..., 4])
-    rgb = (attr[..., :3] * shade[..., None]).clamp(0, 1) * 255.0 + 0.5
-    cos_col = _column_rays(pose[:1], camera)[2]
+        tex, u, v, scale)
+    rgb = (torch.stack([r, g, b], 1) * shade.unsqueeze(1)).clamp(0, 1) * 255.0 + 0.5
     depth = torch.where(hitmask, best * cos_col, INF)
     if depth_mode == "clip":
         depth = depth.clamp(camera.min_depth, camera.max_depth)
     else:
         depth = torch.where((depth < camera.min_depth) | (depth > camera.max_depth), 0.0, depth)
-    return dict(
+    return dict(  # rgb channel-first: (B, 3, H, W) or (N, 3, H)
         rgb=rgb.to(torch.uint8),
         depth=depth[..., None],
-        semantic_gt=torch.where(hitmask, attr[..., 5].long(), BACKGROUND),
-        instance_gt=torch.where(hitmask, attr[..., 6].long(), 0),
-        hit_distance=torch.where(hitmask, best, INF),
+        semantic_gt=torch.where(hitmask, semantic.long(), BACKGROUND),
+        instance_gt=torch.where(hitmask, instance.long(), 0),
+        hit_distance=best,
     )
+
+
+def _image(fields, pose, cam_z, dx, dy, slopes, inv_slope, cos_col, camera, depth_mode):
+    """Composite and shade whole images (B, H, W) from the (B, K, W) candidates."""
+    best, cap, sel = composite(fields.unbind(), cam_z[:, None, None], inv_slope)
+    return _shade(best, cap, sel, pose[:, 0, None, None], pose[:, 1, None, None],
+                  cam_z[:, None, None], dx[:, None], dy[:, None], slopes, cos_col, camera,
+                  depth_mode)
+
+
+def _overflow(table, bands, key, count, k, pose, cam_z, dx, dy, rays, camera, depth_mode, out):
+    """Re-render, K candidates at a time, the columns with more than K candidates."""
+    ob, ow = torch.nonzero(count > k, as_tuple=True)
+    if not ob.numel():
+        return
+    n = count[ob, ow][:, None]
+    band, col = ow // key.shape[3], ow % key.shape[3]
+    order = torch.sort(key[ob, band, :, col], dim=1).values.long()  # candidates first
+    order = bands[ob, band].gather(1, order.clamp_max(bands.shape[2] - 1))
+    rows = table[ob]
+    px, py, cz = pose[ob, 0, None], pose[ob, 1, None], cam_z[ob, None]
+    cdx, cdy = dx[ob, ow, None], dy[ob, ow, None]
+    inv_slope, slopes = rays.inv_slope.t()[ow], rays.slopes.t()[ow]
+    state = None
+    for start in range(0, int(n.max()), k):
+        idx = order[:, start:start + k]
+        valid = torch.arange(start, start + idx.shape[1], device=idx.device) < n
+        state = composite(_candidate_fields(rows, idx, valid, px, py, cdx, cdy), cz, inv_slope,
+                          state)
+    res = _shade(*state, px, py, cz, cdx, cdy, slopes, rays.cos_col[ow, None], camera,
+                 depth_mode)
+    res["rgb"] = res["rgb"].transpose(1, 2)
+    for key, val in res.items():
+        out[key][ob, :, ow] = val
 
 
 class Renderer:
@@ -300,11 +311,11 @@ class Renderer:
     def __init__(self, camera: Camera = Camera(), settings: RenderSettings = RenderSettings(),
                  compile: bool = False):
         self.camera, self.settings = camera, settings
-        stages = (_first_pass, composite, _select, _finish)
-        if compile:  # separate graphs, so each stage reads materialised inputs; the culled
-            # prism count varies, so shapes may turn dynamic after the first recompile
-            stages = tuple(torch.compile(f) for f in stages)
-        self._first, self._composite, self._select, self._finish = stages
+        self._rays: dict[torch.device, _Rays] = {}
+        self._columns, self._image = _columns, _image
+        if compile:  # the culled prism count varies, so shapes may turn dynamic after the
+            # first recompile
+            self._columns, self._image = torch.compile(_columns), torch.compile(_image)
 
     def __call__(self, sb: SceneBatch, pose: torch.Tensor, cam_z: torch.Tensor,
                  storey: torch.Tensor) -> dict[str, torch.Tensor]:
@@ -319,14 +330,24 @@ class Renderer:
 
     def _render(self, sb, pose, cam_z, storey):
         cam, st = self.camera, self.settings
-        inv_slope = 1.0 / _slopes(cam, pose.device)  # (H, W)
-        sb = visible_prims(sb, pose, cam)
-        k = min(st.candidates, sb.capacity)
-        cand, count, first, rows = self._first(sb, pose, cam_z, storey, cam, k)
-        best, kidx, cap = self._composite(*rows[:4], cam_z[:, None, None], inv_slope)
-        prim, nx, ny = self._select(kidx, *rows[4:])
-        pix = _overflow(sb, cand, count, first, [best, prim, cap, nx, ny], cam_z, cam, k)
-        return self._finish(sb, pose, cam_z, cand, pix, cam, st.depth_out_of_range)
+        if pose.device not in self._rays:
+            self._rays[pose.device] = _Rays(cam, pose.device)
+        rays = self._rays[pose.device]
+        table = prim_table(sb)
+        bands, band_table = band_prims(sb, table, pose, rays, st.band_columns)
+        k = min(st.candidates, bands.shape[2])
+        ang = pose[:, 2:3].double() - rays.angle
+        dx, dy = torch.cos(ang).float(), torch.sin(ang).float()
+        fields, key, count = self._columns(
+            table, bands, band_table, sb.holes, sb.storey_z, sb.building_z, pose, cam_z, storey,
+            dx, dy, rays.slopes[0], rays.slopes[-1], k)
+        out = self._image(fields, pose, cam_z, dx, dy, rays.slopes, rays.inv_slope,
+                          rays.cos_col, cam, st.depth_out_of_range)
+        out["rgb"] = out["rgb"].permute(0, 2, 3, 1)
+        _overflow(table, bands, key, count, k, pose, cam_z, dx, dy, rays, cam,
+                  st.depth_out_of_range, out)
+        out["rgb"] = out["rgb"].contiguous()
+        return out
 
 
 def _rows(sb: SceneBatch, a: int, b: int) -> SceneBatch:
@@ -340,33 +361,39 @@ def render(sb: SceneBatch, pose: torch.Tensor, cam_z: torch.Tensor, storey: torc
     return Renderer(camera, settings)(sb, pose, cam_z, storey)
 
 
-_PRIM_FIELDS = ("box", "z", "kind", "color", "texture", "texture_scale", "semantic", "instance")
+def prim_table(sb: SceneBatch) -> torch.Tensor:
+    """Return the (B, 14, P) float table of prisms: cx, cy, hx, hy, z0, z1, kind, r, g, b,
+    texture, texture scale, semantic, instance (one contiguous row per field)."""
+    return torch.cat([sb.box, sb.z, sb.kind[..., None].float(), sb.color,
+                      sb.texture[..., None].float(), sb.texture_scale[..., None],
+                      sb.semantic[..., None].float(), sb.instance[..., None].float()],
+                     -1).transpose(1, 2).contiguous()
 
 
-def visible_prims(sb: SceneBatch, pose: torch.Tensor, camera: Camera) -> SceneBatch:
-    """Return the batch reduced to prisms whose bounding circle meets the view wedge.
+def band_prims(sb: SceneBatch, table: torch.Tensor, pose: torch.Tensor, rays: _Rays,
+               band_columns: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """Return, per band of adjacent columns, the prisms whose bounding circle meets the
+    band's wedge of rays: indices (B, NB, Pb) in prism order and their table columns
+    (B, 14, NB, Pb).
 
-    Exact: a culled prism cannot meet any column ray. The kept count is rounded up to
-    one of a few sizes (an eighth, a quarter, half or all of the capacity) so compiled
-    stages see few distinct shapes.
+    Exact: a dropped prism cannot meet any ray of the band. Pb is the largest count
+    rounded up to a multiple of 8 (rows are padded with other, unseen prisms).
     """
-    cap = sb.capacity
+    width = rays.angle.shape[0]
+    bw = max(c for c in range(1, min(band_columns, width) + 1) if width % c == 0)
+    a = rays.angle.view(-1, bw)
+    centre, half = ((a[:, 0] + a[:, -1]) / 2).float(), ((a[:, -1] - a[:, 0]) / 2).float()
     v = sb.box[..., :2] - pose[:, None, :2]
     d = v.norm(dim=-1)
     r = sb.box[..., 2:].norm(dim=-1)
-    ang = torch.atan2(v[..., 1], v[..., 0]) - pose[:, 2:3]
-    delta = torch.atan2(torch.sin(ang), torch.cos(ang)).abs()
-    half = math.atan((camera.width / 2) / camera.focal)
-    spread = torch.asin((r / d.clamp_min(1e-6)).clamp(max=1.0))
-    vis = ((d <= r + 1e-3) | (delta <= half + spread + 1e-3)) & (sb.kind != PAD)
-    need = int(vis.sum(1).max())
-    size = next(c for c in (cap // 8, cap // 4, cap // 2, cap) if c >= need and c >= 8)
-    if size == cap:
-        return sb
-    order = torch.argsort((~vis).to(torch.int8), dim=1, stable=True)[:, :size]
-    fields = {f: getattr(sb, f) for f in sb.__dataclass_fields__}
-    for f in _PRIM_FIELDS:
-        x = fields[f]
-        idx = order.view(*order.shape, *([1] * (x.dim() - 2))).expand(-1, -1, *x.shape[2:])
-        fields[f] = x.gather(1, idx)
-    return SceneBatch(**fields)
+    ang = (torch.atan2(v[..., 1], v[..., 0]) - pose[:, 2:3])[:, None] + centre[:, None]
+    delta = torch.atan2(torch.sin(ang), torch.cos(ang)).abs()  # (B, NB, P)
+    spread = torch.asin((r / d.clamp_min(1e-6)).clamp(max=1.0))[:, None]
+    vis = ((d <= r + 1e-3)[:, None] | (delta <= half[:, None] + spread + 1e-3)) & (
+        sb.kind != PAD)[:, None]
+    need = int(vis.sum(-1).max())
+    size = min(sb.capacity, max(8, -(-need // 8) * 8))
+    order = torch.argsort((~vis).to(torch.int8), dim=-1, stable=True)[..., :size].contiguous()
+    bsz, nb = order.shape[:2]
+    band_table = table.gather(2, order.view(bsz, 1, -1).expand(-1, table.shape[1], -1))
+    return order, band_table.view(bsz, -1, nb, size)
