@@ -46,7 +46,7 @@ class RenderSettings:
     here), out-of-range depth."""
 
     candidates: int = 8
-    pixels_per_pass: int = 8 * 160 * 120
+    pixels_per_pass: int = 32 * 640 * 480
     band_columns: int = 16
     depth_out_of_range: str = "clip"  # Habitat clips depth to [min_depth, max_depth]
 
@@ -159,14 +159,17 @@ def _columns(table, bands, band_table, holes, storey_z, building_z, pose, cam_z,
     cone_hi = torch.minimum(h + s_top.view(nb, 1, -1) * t_in, hi)
     occluder = hit & (t_in > _EPS) & (prims[4] <= cone_lo) & (prims[5] >= cone_hi)
     t_occ = torch.where(occluder, t_in, torch.full_like(t_in, INF)).amin(2, keepdim=True)
-    # float keys: float min-reductions vectorise, bool masks do not
+    t_occ = t_occ.clamp_max(torch.finfo(torch.float32).max)  # so t_hit <= t_occ means a hit
+    t_hit = torch.where(hit, t_in, INF)  # the one (B, NB, Pb, bw) array kept
+    # candidates are extracted in prism order by float min-reductions (those vectorise,
+    # bool masks do not); num where none is left
     p = torch.arange(num, device=pose.device, dtype=torch.float32)[:, None]
-    key = torch.where(hit & (t_in <= t_occ), p, float(num))
-    prev = torch.full_like(key[:, :, :1], -1.0)
+    prev = torch.full_like(t_occ, -1.0)
     idx = []
-    for _ in range(k):  # the next candidate in prism order, num where none is left
-        prev = torch.where(key > prev, key, float(num)).amin(2, keepdim=True)
+    for _ in range(k):
+        prev = torch.where((p > prev) & (t_hit <= t_occ), p, float(num)).amin(2, keepdim=True)
         idx.append(prev)
+    key = torch.where(t_hit <= t_occ, p, float(num))
     local = torch.cat(idx, 2).long()  # (B, NB, K, bw)
     glob = bands.gather(2, local.clamp_max(num - 1).flatten(2)).view_as(local)
     valid = (local < num).transpose(1, 2).reshape(bsz, k, -1)
@@ -250,14 +253,15 @@ def _shade(best, cap, sel, px, py, cam_z, dx, dy, slopes, cos_col, camera: Camer
     v = torch.where(cap, y, z)
     shade = torch.where(cap, torch.where(slopes < 0, 1.0, 0.72), lambert) * _pattern(
         tex, u, v, scale)
-    rgb = (torch.stack([r, g, b], 1) * shade.unsqueeze(1)).clamp(0, 1) * 255.0 + 0.5
+    rgb = [((c * shade).clamp(0, 1) * 255.0 + 0.5).to(torch.int32) for c in (r, g, b)]
+    rgb = rgb[0] | (rgb[1] << 8) | (rgb[2] << 16)  # packed: no strided stores here
     depth = torch.where(hitmask, best * cos_col, INF)
     if depth_mode == "clip":
         depth = depth.clamp(camera.min_depth, camera.max_depth)
     else:
         depth = torch.where((depth < camera.min_depth) | (depth > camera.max_depth), 0.0, depth)
-    return dict(  # rgb channel-first: (B, 3, H, W) or (N, 3, H)
-        rgb=rgb.to(torch.uint8),
+    return dict(
+        rgb=rgb,
         depth=depth[..., None],
         semantic_gt=torch.where(hitmask, semantic.long(), BACKGROUND),
         instance_gt=torch.where(hitmask, instance.long(), 0),
@@ -273,30 +277,19 @@ def _image(fields, pose, cam_z, dx, dy, slopes, inv_slope, cos_col, camera, dept
                   depth_mode)
 
 
-def _overflow(table, bands, key, count, k, pose, cam_z, dx, dy, rays, camera, depth_mode, out):
-    """Re-render, K candidates at a time, the columns with more than K candidates."""
+def _overflow_columns(key, bands, count, k: int):
+    """Return the columns (b, w) with more than ``k`` candidates, their candidate count
+    (N, 1) and their candidates' prism indices (N, Pb), candidates first in prism order."""
     ob, ow = torch.nonzero(count > k, as_tuple=True)
-    if not ob.numel():
-        return
-    n = count[ob, ow][:, None]
     band, col = ow // key.shape[3], ow % key.shape[3]
-    order = torch.sort(key[ob, band, :, col], dim=1).values.long()  # candidates first
+    order = torch.sort(key[ob, band, :, col], dim=1).values.long()
     order = bands[ob, band].gather(1, order.clamp_max(bands.shape[2] - 1))
-    rows = table[ob]
-    px, py, cz = pose[ob, 0, None], pose[ob, 1, None], cam_z[ob, None]
-    cdx, cdy = dx[ob, ow, None], dy[ob, ow, None]
-    inv_slope, slopes = rays.inv_slope.t()[ow], rays.slopes.t()[ow]
-    state = None
-    for start in range(0, int(n.max()), k):
-        idx = order[:, start:start + k]
-        valid = torch.arange(start, start + idx.shape[1], device=idx.device) < n
-        state = composite(_candidate_fields(rows, idx, valid, px, py, cdx, cdy), cz, inv_slope,
-                          state)
-    res = _shade(*state, px, py, cz, cdx, cdy, slopes, rays.cos_col[ow, None], camera,
-                 depth_mode)
-    res["rgb"] = res["rgb"].transpose(1, 2)
-    for key, val in res.items():
-        out[key][ob, :, ow] = val
+    return ob, ow, count[ob, ow][:, None], order
+
+
+def _column_chunk(rows, idx, valid, px, py, cz, dx, dy, inv_slope, state=None):
+    """Composite N single columns (N, H) with their candidates ``idx`` (N, <= K)."""
+    return composite(_candidate_fields(rows, idx, valid, px, py, dx, dy), cz, inv_slope, state)
 
 
 class Renderer:
@@ -312,10 +305,13 @@ class Renderer:
                  compile: bool = False):
         self.camera, self.settings = camera, settings
         self._rays: dict[torch.device, _Rays] = {}
-        self._columns, self._image = _columns, _image
-        if compile:  # the culled prism count varies, so shapes may turn dynamic after the
-            # first recompile
-            self._columns, self._image = torch.compile(_columns), torch.compile(_image)
+        self._band_size: dict[int, int] = {}  # batch -> prisms per band, only grows
+        stages = (_columns, _image, _column_chunk, _shade, _unpack_rgb)
+        if compile:  # _columns static: dynamic shapes ran it 2x slower; its prisms per
+            # band only grow (few recompiles). The overflow stages see any column count.
+            stages = (torch.compile(_columns, dynamic=False),
+                      *(torch.compile(f) for f in stages[1:]))
+        self._columns, self._image, self._column_chunk, self._shade, self._unpack_rgb = stages
 
     def __call__(self, sb: SceneBatch, pose: torch.Tensor, cam_z: torch.Tensor,
                  storey: torch.Tensor) -> dict[str, torch.Tensor]:
@@ -334,7 +330,9 @@ class Renderer:
             self._rays[pose.device] = _Rays(cam, pose.device)
         rays = self._rays[pose.device]
         table = prim_table(sb)
-        bands, band_table = band_prims(sb, table, pose, rays, st.band_columns)
+        bands, band_table = band_prims(sb, table, pose, rays, st.band_columns,
+                                       self._band_size.get(pose.shape[0], 0))
+        self._band_size[pose.shape[0]] = bands.shape[2]
         k = min(st.candidates, bands.shape[2])
         ang = pose[:, 2:3].double() - rays.angle
         dx, dy = torch.cos(ang).float(), torch.sin(ang).float()
@@ -343,11 +341,28 @@ class Renderer:
             dx, dy, rays.slopes[0], rays.slopes[-1], k)
         out = self._image(fields, pose, cam_z, dx, dy, rays.slopes, rays.inv_slope,
                           rays.cos_col, cam, st.depth_out_of_range)
-        out["rgb"] = out["rgb"].permute(0, 2, 3, 1)
-        _overflow(table, bands, key, count, k, pose, cam_z, dx, dy, rays, cam,
-                  st.depth_out_of_range, out)
-        out["rgb"] = out["rgb"].contiguous()
+        ob, ow, n, order = _overflow_columns(key, bands, count, k)
+        if ob.numel():  # re-render the columns with more than k candidates
+            rows, state = table[ob], None
+            ray = (pose[ob, 0, None], pose[ob, 1, None], cam_z[ob, None], dx[ob, ow, None],
+                   dy[ob, ow, None])
+            for start in range(0, int(n.max()), k):  # chunks in Python: no recompiles
+                valid = torch.arange(start, min(start + k, order.shape[1]), device=n.device) < n
+                state = self._column_chunk(rows, order[:, start:start + k], valid, *ray,
+                                           rays.inv_slope.t()[ow], state)
+            res = self._shade(*state, ray[0], ray[1], ray[2], ray[3], ray[4],
+                              rays.slopes.t()[ow], rays.cos_col[ow, None], cam,
+                              st.depth_out_of_range)
+            for name, val in res.items():
+                out[name][ob, :, ow] = val
+        out["rgb"] = self._unpack_rgb(out["rgb"])
         return out
+
+
+def _unpack_rgb(packed: torch.Tensor) -> torch.Tensor:
+    """(..., 3) uint8 from RGB packed in the low bytes of int32 (little-endian); compiled,
+    4x faster than eager's strided copy."""
+    return packed.view(torch.uint8).view(*packed.shape, 4)[..., :3].contiguous()
 
 
 def _rows(sb: SceneBatch, a: int, b: int) -> SceneBatch:
@@ -371,13 +386,14 @@ def prim_table(sb: SceneBatch) -> torch.Tensor:
 
 
 def band_prims(sb: SceneBatch, table: torch.Tensor, pose: torch.Tensor, rays: _Rays,
-               band_columns: int) -> tuple[torch.Tensor, torch.Tensor]:
+               band_columns: int, min_size: int = 0) -> tuple[torch.Tensor, torch.Tensor]:
     """Return, per band of adjacent columns, the prisms whose bounding circle meets the
     band's wedge of rays: indices (B, NB, Pb) in prism order and their table columns
     (B, 14, NB, Pb).
 
     Exact: a dropped prism cannot meet any ray of the band. Pb is the largest count
-    rounded up to a multiple of 8 (rows are padded with other, unseen prisms).
+    rounded up to a multiple of 16, at least ``min_size`` (rows are padded with other,
+    unseen prisms).
     """
     width = rays.angle.shape[0]
     bw = max(c for c in range(1, min(band_columns, width) + 1) if width % c == 0)
@@ -392,7 +408,7 @@ def band_prims(sb: SceneBatch, table: torch.Tensor, pose: torch.Tensor, rays: _R
     vis = ((d <= r + 1e-3)[:, None] | (delta <= half[:, None] + spread + 1e-3)) & (
         sb.kind != PAD)[:, None]
     need = int(vis.sum(-1).max())
-    size = min(sb.capacity, max(8, -(-need // 8) * 8))
+    size = min(sb.capacity, max(16, min_size, -(-need // 16) * 16))
     order = torch.argsort((~vis).to(torch.int8), dim=-1, stable=True)[..., :size].contiguous()
     bsz, nb = order.shape[:2]
     band_table = table.gather(2, order.view(bsz, 1, -1).expand(-1, table.shape[1], -1))
