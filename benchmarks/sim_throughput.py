@@ -55,7 +55,7 @@ def render_fps(store, scenes, batch, width, compiled, reps) -> float:
     sb = SceneBatch.empty(batch, 64, torch.device("cpu")).write(torch.arange(batch), houses)
     storey = torch.zeros(batch, dtype=torch.long)
     r = Renderer(Camera(width, width * 3 // 4), compile=compiled)
-    for _ in range(6):  # warm-up: compilation, and recompilation for a varying cull size
+    for _ in range(12):  # warm-up, two turns: compilation, recompiles as the cull size grows
         pose[:, 2] += 1.1
         r(sb, pose, cam_z, storey)
     t0 = time.perf_counter()

@@ -164,3 +164,21 @@ def test_more_candidates_than_visible_prisms():
     out = render(sb, torch.tensor([[-50.0, -50.0, 3.5]]), torch.tensor([0.88]),
                  torch.tensor([0]), CAM, RenderSettings(candidates=33))
     assert (out["semantic_gt"] == BACKGROUND).all()  # outside, looking away: nothing
+
+
+@pytest.mark.parametrize("candidates", [1, 2])
+def test_overflow_columns_match_reference_tracer(candidates):
+    """With 1 or 2 first-pass candidates most columns go through the overflow re-render."""
+    house = generate_house(11)
+    sb = _batch(house)
+    f = CAM.focal
+    cos_col = f / np.hypot(f, np.arange(CAM.width) + 0.5 - CAM.width / 2)
+    for x, y, yaw, fz, storey in _random_poses(house, np.random.default_rng(7), 3):
+        out = render(sb, torch.tensor([[x, y, yaw]]), torch.tensor([fz + 0.88]),
+                     torch.tensor([storey]), CAM, RenderSettings(candidates=candidates))
+        ref = trace_reference(house.primitives, (x, y, yaw), fz + 0.88, CAM)
+        depth = out["hit_distance"][0].numpy() * cos_col[None]
+        assert np.abs(depth - ref["depth"]).max() < 1e-3
+        clear = ~ref["ambiguous"]
+        assert (out["semantic_gt"][0].numpy() == ref["semantic"])[clear].all()
+        assert (out["instance_gt"][0].numpy() == ref["instance"])[clear].all()

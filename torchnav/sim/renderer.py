@@ -1,15 +1,17 @@
 """Batched exact column renderer of vertical-prism scenes (pure torch, any device).
 
-Prisms outside the view wedge are dropped first. Every pixel ray of one image column
-shares a vertical plane, so the renderer then intersects one 2-D ray per column with
-every prism footprint, giving an entry/exit
-interval per prism. A prism whose side face covers the column's whole view cone at
-its entry distance (a wall between floor and ceiling) occludes everything behind it;
-of the prisms in front of the nearest such occluder, the ``K`` nearest by entry
-distance are kept. Each pixel then intersects its own 3-D ray with those ``K``
-intervals and the prisms' height ranges and keeps the nearest hit. The rare columns
-with more than ``K`` candidates get further passes of ``K`` until every candidate is
-seen, so the result is exact for the scene model.
+Every pixel ray of one image column shares a vertical plane, so the renderer
+intersects one 2-D ray per column with prism footprints, giving an entry/exit interval
+per prism. Columns are grouped in bands of adjacent columns, and each band only tests
+the prisms whose bounding circle meets its wedge of rays. A prism whose side face
+covers the column's whole view cone at its entry distance (a wall between floor and
+ceiling) occludes everything behind it; the prisms hit in front of the nearest such
+occluder are the column's candidates, and the first ``K`` of them in prism order are
+kept. Each pixel then intersects its own 3-D ray with those ``K`` intervals and the
+prisms' height ranges, keeps the nearest hit (ties: lowest prism index) and is shaded
+in the same fused pass. The rare columns with more than ``K`` candidates are rendered
+again from all their candidates, ``K`` at a time, so the result is exact for the
+scene model.
 
 >>> import torch
 >>> from torchnav.sim.house import generate_house
@@ -41,9 +43,9 @@ _LIGHT = (0.45, 0.3)
 
 @dataclass(frozen=True)
 class RenderSettings:
-    """Renderer options: candidates per column in the first pass, pixels per pass (small
-    passes stay in cache: 8 envs at 160x120 or 1 at 640x480 render fastest per frame
-    here), out-of-range depth."""
+    """Renderer options: candidates per column in the first pass, pixels per pass (larger
+    batches are rendered in slices of whole envs), columns per culling band,
+    out-of-range depth."""
 
     candidates: int = 8
     pixels_per_pass: int = 32 * 640 * 480
@@ -187,10 +189,12 @@ def composite(fields, cam_z, inv_slope, state=None):
     (N, K) for N single columns with ``cam_z`` (N, 1) and ``inv_slope`` (N, H), giving
     (N, H). A pixel's ray meets candidate k at ``max(t_in, a)`` if that is within
     ``min(t_out, b)``, where [a, b] is the range of horizontal distance over which the
-    ray's height is in [z0, z1]. The loop over K keeps one running minimum and selects
-    attributes with ``where`` (a one-hot reduction, no gather), which compiles to one
-    fused, vectorised kernel; ties go to the lowest k. ``state`` continues an earlier
-    call's result (later candidates win only when strictly nearer).
+    ray's height is in [z0, z1]. The loop over K keeps one running minimum; compiled, it
+    selects attributes with ``where`` (a one-hot reduction: gathers compile to scalar
+    code), so composite and shading fuse into one vectorised kernel; eager, it keeps the
+    winning k and gathers once (fewer full-size ops). Ties go to the lowest k.
+    ``state`` continues an earlier call's result (later candidates win only when strictly
+    nearer).
     """
     t_in, t_out, z0, z1, *attrs = fields
     if state is None:
@@ -200,6 +204,8 @@ def composite(fields, cam_z, inv_slope, state=None):
         state = best, torch.zeros(shape, dtype=torch.bool, device=t_in.device), [zero] * len(
             attrs)
     best, cap, sel = state
+    compiled = torch.compiler.is_compiling()
+    kidx = torch.full(best.shape, -1, device=best.device)  # -1: kept from ``state``
     dz0, dz1 = z0 - cam_z, z1 - cam_z
     for k in range(t_in.shape[1]):
         ta = dz0[:, k].unsqueeze(1) * inv_slope
@@ -211,7 +217,14 @@ def composite(fields, cam_z, inv_slope, state=None):
             enter < best)
         best = torch.where(ok, enter, best)
         cap = torch.where(ok, a > t0, cap)
-        sel = [torch.where(ok, f[:, k].unsqueeze(1), s) for f, s in zip(attrs, sel, strict=True)]
+        if compiled:
+            sel = [torch.where(ok, f[:, k].unsqueeze(1), s) for f, s in zip(attrs, sel,
+                                                                           strict=True)]
+        else:
+            kidx = torch.where(ok, k, kidx)
+    if not compiled:
+        got, kidx = kidx >= 0, kidx.clamp_min(0)
+        sel = [torch.where(got, f.gather(1, kidx), s) for f, s in zip(attrs, sel, strict=True)]
     return best, cap, sel
 
 
