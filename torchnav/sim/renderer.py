@@ -39,6 +39,7 @@ INF = float("inf")
 _EPS = 1e-6
 DEPTH_OUT_OF_RANGE = ("clip", "zero")
 _LIGHT = (0.45, 0.3)
+_BAND_SIZES = sorted({2 ** i for i in range(4, 31)} | {3 * 2 ** i for i in range(3, 30)})
 
 
 @dataclass(frozen=True)
@@ -405,8 +406,8 @@ def band_prims(sb: SceneBatch, table: torch.Tensor, pose: torch.Tensor, rays: _R
     (B, 14, NB, Pb).
 
     Exact: a dropped prism cannot meet any ray of the band. Pb is the largest count
-    rounded up to a multiple of 16, at least ``min_size`` (rows are padded with other,
-    unseen prisms).
+    rounded up to 2^i or 3 * 2^i (few distinct shapes to compile), at least ``min_size``
+    (rows are padded with other, unseen prisms).
     """
     width = rays.angle.shape[0]
     bw = max(c for c in range(1, min(band_columns, width) + 1) if width % c == 0)
@@ -421,7 +422,7 @@ def band_prims(sb: SceneBatch, table: torch.Tensor, pose: torch.Tensor, rays: _R
     vis = ((d <= r + 1e-3)[:, None] | (delta <= half[:, None] + spread + 1e-3)) & (
         sb.kind != PAD)[:, None]
     need = int(vis.sum(-1).max())
-    size = min(sb.capacity, max(16, min_size, -(-need // 16) * 16))
+    size = min(sb.capacity, next(s for s in _BAND_SIZES if s >= max(need, min_size)))
     order = torch.argsort((~vis).to(torch.int8), dim=-1, stable=True)[..., :size].contiguous()
     bsz, nb = order.shape[:2]
     band_table = table.gather(2, order.view(bsz, 1, -1).expand(-1, table.shape[1], -1))
