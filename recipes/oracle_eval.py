@@ -5,8 +5,8 @@ and the env's throughput, and write a picture of one episode.
     python recipes/oracle_eval.py --split val     # the full 1000-episode split
 
 The oracle reads the privileged distance field: this is the benchmark's sanity check
-(episodes solvable, metrics consistent), the default agent until torchnav's
-perception/planning stack lands.
+(episodes solvable, metrics consistent). The agents are evaluated by
+``recipes/evaluate.py``.
 """
 
 from __future__ import annotations
