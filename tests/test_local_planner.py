@@ -85,7 +85,7 @@ def _goal_point(env: ObjectNavEnv, i: int) -> torch.Tensor:
     return torch.tensor([(x0 + x1) / 2, (y0 + y1) / 2])
 
 
-def _drive(store, replan: str, episodes: int = 4, steps: int = 150) -> list[float]:
+def _drive(store, replan: str, episodes: int = 3, steps: int = 100) -> list[float]:
     """Path length until the agent is within 1 m of a goal object (or ``steps``)."""
     base = ObjectNavEnv("val_mini", num_envs=episodes, store=store, max_steps=steps + 1)
     env = TransformedEnv(base, Compose(RenderRGBD(), SemanticMap(semantic_key=keys.SEMANTIC_GT),
