@@ -1,0 +1,209 @@
+"""The teleoperation protocol without HTTP: which episode a participant plays next, steps.
+
+:class:`HumanBaselineApp` answers two requests, both given as parsed JSON objects:
+
+* ``episode(participant, mode, episode=None)``: the episode in progress (a closed
+  browser or a restarted server continues it, replaying its stored actions), else the
+  next unplayed one; ``{"finished": true}`` when none is left. Naming an episode that
+  the mode does not offer is a 404, one already played (or another while one is in
+  progress) a 409: each episode is playable once per participant.
+* ``step(participant, mode, episode, step, action)``: one action on the episode in
+  progress; ``step`` is the client's step count, so duplicated or stale key presses
+  (two tabs, a retried request) are refused with 409 instead of applied twice.
+
+Modes: ``practice`` (episodes sampled on the practice split, default ``train``) and
+``evaluation`` (the protocol's subset of ``val``). Finished episodes are written by
+:class:`ParticipantStore` with their metrics; practice answers show the outcome,
+evaluation answers do not. Requests are served one at a time (a lock), so threads of
+the HTTP server never step an env concurrently.
+
+>>> import tempfile
+>>> from torchnav.human.protocol import Protocol
+>>> app = HumanBaselineApp(tempfile.mkdtemp(), Protocol(split="val_mini", episodes=(4, 7)))
+>>> obs = app.episode({"participant": "ann", "mode": "evaluation"})
+>>> obs["episode"], obs["step"], obs["progress"]
+('e4', 0, [0, 2])
+>>> app.step({"participant": "ann", "mode": "evaluation", "episode": "e4", "step": 0,
+...           "action": 0})["done"]
+True
+>>> app.episode({"participant": "ann", "mode": "evaluation", "episode": "e4"})
+Traceback (most recent call last):
+...
+torchnav.human.app.HttpError: 409: episode e4 was already played by ann
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from pathlib import Path
+
+from torchnav.human.game import HumanEpisode
+from torchnav.human.participants import MODES, ParticipantStore, sanitize_participant_id
+from torchnav.human.protocol import Protocol
+from torchnav.human.scoring import episode_metrics_row
+from torchnav.sim.camera import Camera
+from torchnav.sim.episode_source import EpisodeSource
+from torchnav.sim.episodes import Episode, load_split
+from torchnav.sim.scene_store import SceneStore
+
+__all__ = ["HttpError", "HumanBaselineApp"]
+
+
+class HttpError(Exception):
+    """A refused request: HTTP status and a message for the client."""
+
+    def __init__(self, status: int, message: str):
+        super().__init__(f"{status}: {message}")
+        self.status, self.message = status, message
+
+
+def _field(body: dict, name: str, kind: type, required: bool = True):
+    value = body.get(name)
+    if value is None and not required:
+        return None
+    if isinstance(value, bool) or not isinstance(value, kind):
+        raise HttpError(400, f"field {name!r}: expected {kind.__name__}, got {value!r}"[:200])
+    return value
+
+
+class HumanBaselineApp:
+    """Protocol state of all participants (see the module doc)."""
+
+    def __init__(self, root: str | Path, protocol: Protocol, store: SceneStore | None = None):
+        self.root = Path(root).resolve()
+        self.protocol = protocol.save_or_check(self.root)
+        self.store = store or SceneStore()
+        self.camera = Camera(width=protocol.width, height=protocol.height)
+        split = load_split(protocol.split)
+        bad = [i for i in protocol.episodes if not 0 <= i < len(split.episodes)]
+        if bad:
+            raise ValueError(f"protocol.episodes: {bad[:5]} outside split {protocol.split!r} "
+                             f"(0..{len(split.episodes) - 1})")
+        self.eval_episodes = {f"e{i}": (i, split.episodes[i]) for i in protocol.episodes}
+        self.eval_order = [f"e{i}" for i in protocol.episodes]
+        self._practice_source = EpisodeSource(protocol.practice_split, self.store,
+                                              seed=protocol.practice_seed, sample=True)
+        self._practice: list[Episode] = []
+        self._games: dict[tuple[str, str], HumanEpisode] = {}
+        self.lock = threading.Lock()
+
+    # ------------------------------------------------------------------ episodes
+    def _order(self, mode: str) -> list[str]:
+        if mode == "evaluation":
+            return self.eval_order
+        return [f"p{k}" for k in range(self.protocol.practice_episodes)]
+
+    def _episode(self, mode: str, key: str) -> tuple[int, Episode, str]:
+        if mode == "evaluation":
+            index, ep = self.eval_episodes[key]
+            return index, ep, self.protocol.split
+        k = int(key[1:])
+        while len(self._practice) <= k:  # the practice sequence is the same for everyone
+            self._practice.append(self._practice_source.next()[1])
+        return -1, self._practice[k], self.protocol.practice_split
+
+    def _new_game(self, mode: str, key: str, actions: list[int] = ()) -> HumanEpisode:
+        index, ep, split = self._episode(mode, key)
+        game = HumanEpisode(ep, index, key, self.store, self.camera, self.protocol.max_steps,
+                            split)
+        for a in actions:
+            if not game.done:
+                game.step(int(a))
+        return game
+
+    def _game(self, pstore: ParticipantStore) -> HumanEpisode | None:
+        """The participant's episode in progress, rebuilt from disk if the server restarted."""
+        slot = (pstore.mode, pstore.participant)
+        if slot not in self._games:
+            active = pstore.active()
+            if active is None or active["key"] not in self._order(pstore.mode) or \
+                    active["key"] in pstore.played():
+                return None
+            self._games[slot] = self._new_game(pstore.mode, active["key"], active["actions"])
+        return self._games[slot]
+
+    def _parse(self, body: dict) -> ParticipantStore:
+        if not isinstance(body, dict):
+            raise HttpError(400, "expected a JSON object")
+        pid = body.get("participant")
+        try:
+            sanitize_participant_id(pid)
+        except ValueError as e:
+            raise HttpError(400, str(e)[:200]) from None
+        mode = body.get("mode")
+        if mode not in MODES:
+            raise HttpError(400, f"field 'mode': expected one of {list(MODES)}")
+        return ParticipantStore(self.root, mode, pid)
+
+    def _state(self, pstore: ParticipantStore, game: HumanEpisode) -> dict:
+        order = self._order(pstore.mode)
+        return dict(game.observation(), mode=pstore.mode, participant=pstore.participant,
+                    progress=[len(pstore.played() & set(order)), len(order)])
+
+    # ------------------------------------------------------------------ requests
+    def episode(self, body: dict) -> dict:
+        """Start or continue an episode (see the module doc)."""
+        with self.lock:
+            pstore = self._parse(body)
+            key = _field(body, "episode", str, required=False)
+            order = self._order(pstore.mode)
+            if key is not None and key not in order:
+                raise HttpError(404, f"unknown {pstore.mode} episode {key[:40]!r}")
+            played = pstore.played()
+            game = self._game(pstore)
+            if game is not None:
+                if key is not None and key != game.key:
+                    raise HttpError(409, f"episode {game.key} is in progress; finish it first")
+                return self._state(pstore, game)
+            if key is not None and key in played:
+                raise HttpError(409, f"episode {key} was already played by "
+                                     f"{pstore.participant}")
+            todo = [k for k in order if k not in played]
+            if not todo:
+                return {"finished": True, "mode": pstore.mode,
+                        "participant": pstore.participant, "progress": [len(order)] * 2}
+            if key is not None and key != todo[0]:
+                raise HttpError(409, f"episodes are played in order; the next is {todo[0]}")
+            game = self._new_game(pstore.mode, todo[0])
+            pstore.write_active(game.key, [])
+            self._games[(pstore.mode, pstore.participant)] = game
+            return self._state(pstore, game)
+
+    def step(self, body: dict) -> dict:
+        """Apply one action to the episode in progress (see the module doc)."""
+        with self.lock:
+            pstore = self._parse(body)
+            key = _field(body, "episode", str)
+            step = _field(body, "step", int)
+            action = _field(body, "action", int)
+            if not 0 <= action <= 3:
+                raise HttpError(400, f"field 'action': expected 0..3, got {action}")
+            if key not in self._order(pstore.mode):
+                raise HttpError(404, f"unknown {pstore.mode} episode {key[:40]!r}")
+            game = self._game(pstore)
+            if game is None or game.key != key:
+                if key in pstore.played():
+                    raise HttpError(409, f"episode {key} was already played by "
+                                         f"{pstore.participant}")
+                raise HttpError(409, f"episode {key} is not in progress")
+            if step != game.steps:
+                raise HttpError(409, f"step {step} is stale: episode {key} is at step "
+                                     f"{game.steps}")
+            game.step(action)
+            if not game.done:
+                pstore.write_active(game.key, game.actions)
+                return self._state(pstore, game)
+            record = dict(game.record(), participant=pstore.participant, mode=pstore.mode,
+                          finished_at=time.time())
+            record["metrics"] = episode_metrics_row(game.episode_record(),
+                                                    self.protocol.max_steps)
+            record["failure"] = game.episode_record().failure
+            pstore.write_record(game.key, record)
+            del self._games[(pstore.mode, pstore.participant)]
+            out = self._state(pstore, game)
+            if pstore.mode == "practice":
+                m = record["metrics"]
+                out["result"] = {"success": game.success, "spl": round(m["spl"], 3),
+                                 "dts": round(m["dts"], 2), "steps": game.steps}
+            return out
