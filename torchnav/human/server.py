@@ -76,7 +76,11 @@ class _Handler(BaseHTTPRequestHandler):
         self.close_connection = True
         self._error(405, f"method {self.command} not allowed")
 
-    do_PUT = do_DELETE = do_PATCH = do_OPTIONS = _refuse_method  # noqa: N815
+    def __getattr__(self, name: str):
+        # any other method (PUT, DELETE, made-up ones) gets 405, not http.server's 501
+        if name.startswith("do_"):
+            return self._refuse_method
+        raise AttributeError(name)
 
     def _body(self) -> dict:
         length = self.headers.get("Content-Length")
