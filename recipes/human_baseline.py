@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import signal
 import sys
 from pathlib import Path
 
@@ -49,7 +50,10 @@ def build_protocol(args: argparse.Namespace) -> Protocol:
         if set(success) != set(range(n)):
             sys.exit(f"--reference {args.reference}: holds {len(success)} episodes, not all "
                      f"{n} of split {args.split!r}; finish the reference run first")
-        subset = select_subset(success, args.subset_size, groups=scenes, seed=args.seed)
+        try:
+            subset = select_subset(success, args.subset_size, groups=scenes, seed=args.seed)
+        except ValueError as e:
+            sys.exit(f"--subset-size: {e}")
         reference = {"path": str(args.reference), "size": args.subset_size, "seed": args.seed,
                      "sr_split": sum(success.values()) / n,
                      "sr_subset": subset_success_rate(success, subset)}
@@ -92,7 +96,10 @@ def main(argv: list[str] | None = None) -> None:
         return
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s")
     protocol = build_protocol(args)
-    app = HumanBaselineApp(args.results, protocol)
+    try:
+        app = HumanBaselineApp(args.results, protocol)
+    except ValueError as e:  # another study in this results folder, or a bad subset
+        sys.exit(str(e))
     ref = protocol.reference
     if ref:
         print(f"evaluation subset: {len(protocol.episodes)} of split {protocol.split!r}; "
@@ -100,6 +107,10 @@ def main(argv: list[str] | None = None) -> None:
     server = make_server(app, args.host, args.port)
     host, port = server.server_address[:2]
     print(f"serving on http://{host}:{port}/  (results in {app.root}; Ctrl-C to stop)")
+    def stop(*_):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, stop)  # `kill` ends the study like Ctrl-C: tables written
     try:
         server.serve_forever()
     except KeyboardInterrupt:

@@ -21,6 +21,11 @@ def test_subset_keeps_success_rate(rate, size):
     assert select_subset(success, size, seed=1) != subset or split_sr in (0.0, 1.0)
 
 
+def test_tolerance_boundary_is_inclusive():
+    success = {i: i < 31 for i in range(50)}  # SR 0.62; 25 episodes give 16/25 = 0.64
+    assert subset_success_rate(success, select_subset(success, 25)) == 0.64
+
+
 def test_subset_spreads_over_groups():
     # 5 houses x 200 episodes like Gibson val; house 4 is much harder
     success = {i: (i % 7 != 0) if i < 800 else (i % 3 == 0) for i in range(1000)}

@@ -86,7 +86,7 @@ def select_subset(success: Mapping[int, bool], size: int, *,
     losses = sorted(i for i, s in success.items() if not bool(s))
     rate = len(wins) / n
     k = math.floor(size * rate + 0.5)  # <= len(wins) and size - k <= len(losses)
-    if abs(k / size - rate) > tolerance:
+    if abs(k / size - rate) > tolerance + 1e-12:  # 16/25 - 0.62 is 0.02000000000000002
         raise ValueError(f"size={size}: the closest subset SR is {k / size:.3f} against "
                          f"{rate:.3f} on the split, more than tolerance={tolerance} apart; "
                          "use a larger size")
