@@ -1,9 +1,10 @@
 """``Detect``: the detector stage, rgb (+ depth, ground truth) -> ``semantic``.
 
-The backend is chosen by name (``backend="gt"`` or ``"noisy"``; keyword options go
-to its constructor) or given as a :class:`~torchnav.perception.detector.Detector`
-instance. Backends live in their own modules and are imported only when asked for,
-so a new one (``learned``, ``maskrcnn``, ``yolo``) is one line in :data:`BACKENDS`.
+The backend is chosen by name (``"gt"``, ``"noisy"``, ``"learned"``, ``"maskrcnn"``,
+``"yolo"``, ``"rfdetr"``; keyword options go to its constructor) or given as a
+:class:`~torchnav.perception.detector.Detector` instance. Backends live in their own
+modules and are imported only when asked for, so a new one is one line in
+:data:`BACKENDS`.
 
 >>> from torchrl.envs import TransformedEnv, Compose
 >>> from torchnav.sim.env import ObjectNavEnv
@@ -30,6 +31,10 @@ from torchnav.perception.detector import Detector
 BACKENDS: dict[str, str] = {
     "gt": "torchnav.perception.detector:GroundTruthDetector",
     "noisy": "torchnav.perception.noisy_detector:NoisyDetector",
+    "learned": "torchnav.perception.learned_detector:LearnedDetector",
+    "maskrcnn": "torchnav.perception.maskrcnn_detector:MaskRCNNDetector",
+    "yolo": "torchnav.perception.optional_detectors:YoloDetector",
+    "rfdetr": "torchnav.perception.optional_detectors:RFDETRDetector",
 }
 
 
