@@ -1,0 +1,175 @@
+"""Train the ``learned`` detector on frames rendered from train houses; evaluate on val.
+
+Frames come from random walks of :class:`~torchnav.sim.env.ObjectNavEnv` in the
+``train`` split's houses, re-skinned in the chosen appearance domain (a scene id's last
+field: ``tn1-s000001-f1-B`` is train house 1 in domain B). Held-out frames come from
+the ``val`` houses (other seeds) in ``--val-domain`` (A, the benchmark's look). Rendered
+frames are cached under ``--cache``. The checkpoint is written atomically every
+``--ckpt-every`` steps with the optimiser state, and a rerun with the same ``--out``
+resumes from it. The final checkpoint's manifest holds the val mIoU; the per-category
+table is printed and, with ``--table``, appended to a text file.
+
+    python recipes/train_detector.py --domain B --out outputs/detector_B.pt --steps 300
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+import torch
+import torch.nn.functional as F
+from torchrl.envs import TransformedEnv
+from tqdm import tqdm
+
+from torchnav import keys
+from torchnav.perception.learned_detector import (
+    LABELS,
+    LearnedDetector,
+    build_network,
+    make_manifest,
+    normalise,
+    save_checkpoint,
+)
+from torchnav.perception.seg_metrics import confusion_matrix, segmentation_scores
+from torchnav.sim.camera import Camera
+from torchnav.sim.env import ObjectNavEnv
+from torchnav.sim.episode_source import EpisodeSource
+from torchnav.sim.render_rgbd import RenderRGBD
+
+
+def render_frames(split: str, domain: str, n: int, camera: Camera, seed: int,
+                  num_envs: int = 8, walk: int = 12) -> dict[str, torch.Tensor]:
+    """Return ``n`` (rgb, semantic_gt) frames of random walks in ``split``'s houses,
+    re-skinned in appearance ``domain``; every env restarts after ``walk`` steps."""
+    src = EpisodeSource(split, seed=seed, sample=True)
+    src.scenes = [s.rsplit("-", 1)[0] + f"-{domain}" for s in src.scenes]
+    env = TransformedEnv(ObjectNavEnv(num_envs=num_envs, source=src, seed=seed),
+                         RenderRGBD(camera))
+    g = torch.Generator().manual_seed(seed)
+    rgb, sem = [], []
+    with tqdm(total=n, desc=f"render {split}/{domain}") as bar:
+        while sum(len(r) for r in rgb) < n:
+            td = env.reset()
+            for _ in range(walk):
+                action = torch.multinomial(torch.tensor([0.0, 0.5, 0.25, 0.25]), num_envs,
+                                           replacement=True, generator=g)
+                td = env.step(td.set(keys.ACTION, action))["next"]
+                rgb.append(td[keys.RGB])
+                sem.append(td[keys.SEMANTIC_GT].to(torch.uint8))
+                bar.update(num_envs)
+    return {"rgb": torch.cat(rgb)[:n], "semantic": torch.cat(sem)[:n]}
+
+
+def cached_frames(cache: Path, split: str, domain: str, n: int, camera: Camera, seed: int):
+    path = cache / f"frames_{split}_{domain}_{n}_{camera.width}x{camera.height}_s{seed}.pt"
+    if path.exists():
+        return torch.load(path, weights_only=True)
+    frames = render_frames(split, domain, n, camera, seed)
+    cache.mkdir(parents=True, exist_ok=True)
+    tmp = Path(f"{path}.{os.getpid()}.tmp")  # concurrent runs may render the same frames
+    torch.save(frames, tmp)
+    tmp.replace(path)
+    return frames
+
+
+def class_weights(semantic: torch.Tensor) -> torch.Tensor:
+    """Return inverse-square-root-frequency loss weights (mean 1, unseen labels 1)."""
+    freq = torch.bincount(semantic.reshape(-1).long(), minlength=len(LABELS)).double()
+    w = torch.where(freq > 0, (freq.sum() / freq.clamp_min(1)).sqrt(), 0.0)
+    w = w / w[freq > 0].mean()
+    return torch.where(freq > 0, w, 1.0).clamp(max=20.0).float()
+
+
+def evaluate(detector: LearnedDetector, frames: dict, batch: int = 32) -> dict:
+    """Return :func:`segmentation_scores` of ``detector`` on ``frames``."""
+    conf = 0
+    with torch.no_grad():
+        for i in range(0, len(frames["rgb"]), batch):
+            pred = detector(frames["rgb"][i:i + batch])
+            conf = conf + confusion_matrix(pred, frames["semantic"][i:i + batch])
+    return segmentation_scores(conf)
+
+
+def format_table(title: str, scores: dict) -> str:
+    rows = [title, f"{'label':<14}{'IoU':>7}{'prec':>7}{'recall':>7}{'gt px':>10}"]
+    for i, name in enumerate(LABELS):
+        vals = [f"{float(scores[k][i]):7.3f}" for k in ("iou", "precision", "recall")]
+        rows.append(f"{name:<14}{''.join(vals)}{int(scores['support'][i]):>10}")
+    rows.append(f"mIoU (15 categories + other, present in val): {float(scores['miou']):.3f}")
+    return "\n".join(rows) + "\n"
+
+
+def train(args: argparse.Namespace) -> None:
+    torch.set_num_threads(args.threads)
+    torch.manual_seed(args.seed)
+    camera = Camera(args.width, args.height)
+    cache = Path(args.cache)
+    data = cached_frames(cache, "train", args.domain, args.frames, camera, args.seed)
+    val = cached_frames(cache, "val", args.val_domain, args.val_frames, camera, args.seed + 1)
+    net = build_network(args.architecture)
+    opt = torch.optim.AdamW(net.parameters(), lr=args.lr, weight_decay=1e-4)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    manifest = make_manifest(args.architecture, (args.height, args.width), args.domain)
+    start = 0
+    if out.exists():
+        ckpt = torch.load(out, weights_only=True)
+        net.load_state_dict(ckpt["model"])
+        opt.load_state_dict(ckpt["optimizer"])
+        start = ckpt["step"]
+        print(f"resumed {out} at step {start}")
+    weights = class_weights(data["semantic"])
+    g = torch.Generator().manual_seed(args.seed + start)
+    net.train()
+    t0 = time.time()
+    for step in tqdm(range(start, args.steps), initial=start, total=args.steps, desc="train"):
+        idx = torch.randint(len(data["rgb"]), (args.batch,), generator=g)
+        rgb, sem = data["rgb"][idx], data["semantic"][idx].long()
+        if torch.rand((), generator=g) < 0.5:
+            rgb, sem = rgb.flip(2), sem.flip(2)
+        loss = F.cross_entropy(net(normalise(rgb))["out"], sem, weight=weights)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        if (step + 1) % args.ckpt_every == 0 or step + 1 == args.steps:
+            save_checkpoint(out, net, manifest, optimizer=opt.state_dict(), step=step + 1)
+    print(f"trained to step {args.steps} in {time.time() - t0:.0f} s")
+    scores = evaluate(LearnedDetector(out, args.architecture), val)
+    manifest["val_miou"] = round(float(scores["miou"]), 4)
+    ckpt = torch.load(out, weights_only=True)
+    save_checkpoint(out, net, manifest, optimizer=ckpt["optimizer"], step=ckpt["step"])
+    table = format_table(f"{out.name}: trained on domain {args.domain} ({args.frames} frames, "
+                         f"{args.steps} steps x {args.batch}), evaluated on "
+                         f"{args.val_frames} val frames of domain {args.val_domain}", scores)
+    print(table)
+    if args.table:
+        with open(args.table, "a") as f:
+            f.write(table + "\n")
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--domain", default="A", choices=["A", "B"], help="train appearance")
+    p.add_argument("--val-domain", default="A", choices=["A", "B"])
+    p.add_argument("--out", default="outputs/detector_A.pt")
+    p.add_argument("--architecture", default="lraspp_mobilenet_v3_large")
+    p.add_argument("--frames", type=int, default=1600)
+    p.add_argument("--val-frames", type=int, default=320)
+    p.add_argument("--width", type=int, default=160)
+    p.add_argument("--height", type=int, default=120)
+    p.add_argument("--steps", type=int, default=400)
+    p.add_argument("--batch", type=int, default=8)
+    p.add_argument("--lr", type=float, default=2e-3)
+    p.add_argument("--ckpt-every", type=int, default=50)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--cache", default="outputs/detector_frames")
+    p.add_argument("--table", default=None, help="append the quality table to this file")
+    train(p.parse_args(argv))
+
+
+if __name__ == "__main__":
+    main()
