@@ -44,13 +44,17 @@ def test_train_writes_manifest_and_resumes(tmp_path, capsys):
     out, table = tmp_path / "det.pt", tmp_path / "quality.txt"
     args = ["--domain", "B", "--out", str(out), "--frames", "8", "--val-frames", "4",
             "--width", "32", "--height", "24", "--batch", "2", "--ckpt-every", "1",
-            "--cache", str(cache), "--table", str(table), "--threads", "2"]  # conftest's
-    td.main(args + ["--steps", "2"])
-    ckpt = torch.load(out, weights_only=True)
-    assert ckpt["step"] == 2 and ckpt["manifest"]["appearance_domain"] == "B"
-    assert ckpt["manifest"]["input_size"] == [24, 32]
-    assert 0.0 <= ckpt["manifest"]["val_miou"] <= 1.0
-    td.main(args + ["--steps", "3"])
+            "--cache", str(cache), "--table", str(table)]
+    threads = torch.get_num_threads()  # the recipe sets its own; give conftest's back
+    try:
+        td.main(args + ["--steps", "2"])
+        ckpt = torch.load(out, weights_only=True)
+        assert ckpt["step"] == 2 and ckpt["manifest"]["appearance_domain"] == "B"
+        assert ckpt["manifest"]["input_size"] == [24, 32]
+        assert 0.0 <= ckpt["manifest"]["val_miou"] <= 1.0
+        td.main(args + ["--steps", "3"])
+    finally:
+        torch.set_num_threads(threads)
     assert "resumed" in capsys.readouterr().out
     assert torch.load(out, weights_only=True)["step"] == 3
     assert table.read_text().count("mIoU") == 2
