@@ -2,6 +2,8 @@
 
 import pytest
 import torch
+from torchrl.envs import Compose, TransformedEnv
+from torchrl.envs.utils import check_env_specs
 from torchvision.models.detection import maskrcnn_resnet50_fpn
 
 from torchnav.categories import BACKGROUND, category_id
@@ -18,6 +20,9 @@ from torchnav.perception.maskrcnn_detector import (
     coco_label_map,
     detections_to_semantic,
 )
+from torchnav.sim.camera import Camera
+from torchnav.sim.env import ObjectNavEnv
+from torchnav.sim.render_rgbd import RenderRGBD
 
 ARCH = "lraspp_mobilenet_v3_large"
 
@@ -138,3 +143,10 @@ def test_maskrcnn_needs_a_checkpoint_and_known_label_count(tmp_path):
 def test_optional_backends_name_their_pip_extra(backend, extra):
     with pytest.raises(ImportError, match=rf"pip install torchnav\[{extra}\]"):
         Detect(backend, checkpoint="model.pt")
+
+
+def test_learned_in_a_rendered_chain(learned_ckpt):
+    env = TransformedEnv(ObjectNavEnv("val_mini", num_envs=1),
+                         Compose(RenderRGBD(Camera(40, 30)), Detect("learned",
+                                                                    checkpoint=learned_ckpt)))
+    check_env_specs(env)  # frames of 40x30 go through the network at its 32x24
