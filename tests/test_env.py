@@ -182,3 +182,11 @@ def test_move_to_device_keeps_state(store):
     td = _step(env, td, [FORWARD, LEFT])
     assert td[keys.EPISODE_STEPS].tolist() == [1, 1]
     assert env.field.device == env.pose_true.device == env.scene_batch.box.device
+
+
+def test_a_sampled_source_is_used_though_it_holds_no_episodes(store):
+    src = EpisodeSource("train", store, sample=True)
+    assert len(src) == 0  # falsy: the env once fell back to val_mini here
+    env = ObjectNavEnv(num_envs=1, source=src)
+    env.reset()
+    assert env.source is src and env.episodes[0].scene_id in src.scenes

@@ -64,8 +64,11 @@ class ObjectNavEnv(EnvBase):
                              f"{turn_angle_deg} in (0, 360)")
         if source is not None and store is not None and source.store is not store:
             raise ValueError("store: pass the same SceneStore as the source's (or only one)")
-        self.store = store or (source.store if source else SceneStore())
-        self.source = source or EpisodeSource(split, self.store, seed)
+        # ``is None`` tests: a sampled source holds no episodes, so it is falsy (len 0)
+        if store is None:
+            store = source.store if source is not None else SceneStore()
+        self.store = store
+        self.source = source if source is not None else EpisodeSource(split, store, seed)
         self.max_steps, self.forward_step = max_steps, forward_step
         self.turn = math.radians(turn_angle_deg)
         self.sliding = sliding
