@@ -19,6 +19,7 @@ from torchnav.perception.maskrcnn_detector import (
     MaskRCNNDetector,
     coco_label_map,
     detections_to_semantic,
+    finetuned_label_map,
 )
 from torchnav.sim.camera import Camera
 from torchnav.sim.env import ObjectNavEnv
@@ -86,6 +87,12 @@ def test_detections_threshold_overlap_and_unmapped_labels():
     sem = detections_to_semantic([out], coco_label_map(), 0.5, 4, 6)
     assert sem[0, 0].tolist() == [0, 0, bed, bed, bed, bed]  # higher score wins the overlap
     assert sem.dtype == torch.int64
+
+
+def test_finetuned_labels_are_categories_shifted_by_one():
+    sem = detections_to_semantic([_out([0.9], [4], [torch.ones(2, 2)])], finetuned_label_map(),
+                                 0.5, 2, 2)
+    assert (sem == category_id("bed")).all()  # label 4 = category 3
 
 
 @pytest.fixture(scope="module")
