@@ -29,6 +29,7 @@ from tensordict import TensorDictBase
 from torchrl.envs.transforms import Transform
 
 from torchnav import keys
+from torchnav.reset_mask import reset_mask
 
 
 class DynamicGoalSelection(Transform):
@@ -65,8 +66,5 @@ class DynamicGoalSelection(Transform):
                ) -> TensorDictBase:
         b = tensordict_reset.batch_size[0]
         self._ensure(b, tensordict_reset.device)
-        if tensordict is not None and "_reset" in tensordict:
-            self.state["held"] &= ~tensordict["_reset"].reshape(-1)
-        else:
-            self.state["held"][:] = False
+        self.state["held"] &= ~reset_mask(tensordict, tensordict_reset)
         return tensordict_reset

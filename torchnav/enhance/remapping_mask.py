@@ -27,6 +27,7 @@ from torchrl.envs.transforms import Compose, Transform
 
 from torchnav import keys
 from torchnav.perception.semantic_map import SemanticMap
+from torchnav.reset_mask import reset_mask
 
 MAP_CLEARED = "map_cleared"
 
@@ -69,9 +70,7 @@ class RemappingMask(Transform):
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase
                ) -> TensorDictBase:
         floor = tensordict_reset[keys.FLOOR_HEIGHT]
-        mask = torch.ones_like(floor, dtype=torch.bool)
-        if tensordict is not None and "_reset" in tensordict:
-            mask = tensordict["_reset"].reshape(-1)
+        mask = reset_mask(tensordict, tensordict_reset)
         if self.reference is None or self.reference.shape != floor.shape:
             self.reference, self.count = floor.clone(), torch.zeros_like(floor, dtype=torch.long)
         self.reference = torch.where(mask, floor, self.reference)

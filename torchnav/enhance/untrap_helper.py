@@ -28,6 +28,7 @@ from tensordict import TensorDictBase
 from torchrl.envs.transforms import Transform
 
 from torchnav import keys
+from torchnav.reset_mask import reset_mask
 from torchnav.sim.env import FORWARD, LEFT, RIGHT, STOP
 
 
@@ -73,9 +74,7 @@ class UntrapHelper(Transform):
                ) -> TensorDictBase:
         pose = tensordict_reset[keys.POSE]
         self._ensure(pose.shape[0], pose.device)
-        mask = torch.ones(pose.shape[0], dtype=torch.bool, device=pose.device)
-        if tensordict is not None and "_reset" in tensordict:
-            mask = tensordict["_reset"].reshape(-1)
+        mask = reset_mask(tensordict, tensordict_reset)
         s = self.state
         s["count"] = torch.where(mask, 0, s["count"])
         s["last_action"] = torch.where(mask, STOP, s["last_action"])

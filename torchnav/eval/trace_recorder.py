@@ -23,6 +23,7 @@ from torchrl.envs.transforms import Transform
 
 from torchnav import keys
 from torchnav.categories import GOAL_CATEGORIES
+from torchnav.reset_mask import reset_mask
 
 
 class TraceRecorder(Transform):
@@ -35,7 +36,7 @@ class TraceRecorder(Transform):
         self.seen: torch.Tensor | None = None
 
     def _record(self, td: TensorDictBase, mask: torch.Tensor | None) -> None:
-        base = self.parent.base_env
+        base = self.container.base_env
         b, t_max = base.batch_size[0], base.max_steps + 1
         dev = td.device
         if self.distance is None or self.distance.shape != (b, t_max):
@@ -59,9 +60,5 @@ class TraceRecorder(Transform):
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase
                ) -> TensorDictBase:
-        b = tensordict_reset.batch_size[0]
-        mask = torch.ones(b, dtype=torch.bool, device=tensordict_reset.device)
-        if tensordict is not None and "_reset" in tensordict:
-            mask = tensordict["_reset"].reshape(b)
-        self._record(tensordict_reset, mask)
+        self._record(tensordict_reset, reset_mask(tensordict, tensordict_reset))
         return tensordict_reset

@@ -49,16 +49,20 @@ _PLANE8 = np.zeros((3, 3, 3), bool)
 _PLANE8[1] = True
 
 
-def _largest_per_plane(labels: np.ndarray, n: int) -> np.ndarray:
-    """Return (B,) the largest label of each plane of (B, M, M) ``labels`` (0: none)."""
-    sizes = np.bincount(labels.ravel(), minlength=n + 1)
+def _label_planes(labels: np.ndarray, n: int) -> np.ndarray:
+    """Return (n + 1,) the plane (env) of each label of (B, M, M) ``labels``."""
     plane = np.zeros(n + 1, np.int64)
     plane[labels.ravel()] = np.repeat(np.arange(labels.shape[0]), labels[0].size)
-    sizes[0] = 0
-    best = np.zeros(labels.shape[0], np.int64)
-    order = np.lexsort((sizes, plane))  # by plane, then size: last of a plane is largest
+    return plane
+
+
+def _best_per_plane(score: np.ndarray, plane: np.ndarray, planes: int) -> np.ndarray:
+    """Return (planes,) the label of highest finite ``score`` in each plane (-1: none)."""
+    cand = np.flatnonzero(np.isfinite(score))
+    order = cand[np.lexsort((score[cand], plane[cand]))]  # last of a plane scores highest
+    best = np.full(planes, -1)
     best[plane[order]] = order
-    return np.where(sizes[best] > 0, best, 0)
+    return best
 
 
 def frontier_map(local_map: torch.Tensor, obstacle_dilation: int = 2) -> torch.Tensor:
@@ -67,7 +71,9 @@ def frontier_map(local_map: torch.Tensor, obstacle_dilation: int = 2) -> torch.T
     obstacle = local_map[:, OBSTACLE] > 0
     free = (explored & ~obstacle).cpu().numpy()
     labels, n = ndimage.label(free, structure=_PLANE4)
-    best = _largest_per_plane(labels, n)
+    sizes = np.bincount(labels.ravel(), minlength=n + 1).astype(np.float64)
+    sizes[0] = -np.inf  # label 0 is not a region
+    best = _best_per_plane(sizes, _label_planes(labels, n), labels.shape[0])
     region = torch.from_numpy((labels == best[:, None, None]) & (best[:, None, None] > 0))
     region = region.to(local_map.device)
     unknown = F.pad(~explored, (1, 1, 1, 1), value=True)  # beyond the window: unknown
@@ -104,19 +110,14 @@ class FrontierGoal(TensorDictModuleBase):
         with np.errstate(invalid="ignore", divide="ignore"):
             cen_r = np.bincount(flat, rr, n + 1) / sizes
             cen_c = np.bincount(flat, cc, n + 1) / sizes
-        plane = np.zeros(n + 1, np.int64)
-        plane[flat] = np.repeat(np.arange(b), m * m)
+        plane = _label_planes(labels, n)
         agent = ((pose[:, :2] - origin) / res).flip(-1).cpu().numpy()  # (row, col)
         dist = np.hypot(cen_r - agent[plane, 0], cen_c - agent[plane, 1]) * res
         ok = (sizes > self.min_cells) & (dist >= self.band[0]) & (dist <= self.band[1])
         ok[0] = False
         score = {"default": sizes, "nearest": -dist, "farthest": dist}[self.selection]
         score = np.where(ok, score, -np.inf)
-        best = np.full(b, -1)
-        top = np.full(b, -np.inf)
-        for lab in np.flatnonzero(ok):  # candidate clusters (tens), not pixels or envs
-            if score[lab] > top[plane[lab]]:
-                top[plane[lab]], best[plane[lab]] = score[lab], lab
+        best = _best_per_plane(score, plane, b)
         goal = np.empty((b, 2))
         for_env = best >= 0
         d2 = (rr - cen_r[labels.ravel()]) ** 2 + (cc - cen_c[labels.ravel()]) ** 2

@@ -54,6 +54,7 @@ from torchnav.categories import GOAL_CATEGORIES
 from torchnav.nav.dilation import disk_dilation
 from torchnav.nav.grid_distance import distance_fields
 from torchnav.perception.semantic_map import OBSTACLE, PAST
+from torchnav.reset_mask import reset_mask
 from torchnav.sim.env import FORWARD, LEFT, RIGHT, STOP
 
 REPLAN = ("lazy", "always")
@@ -121,10 +122,7 @@ class LocalPlanner(Transform):
         lm = tensordict_reset[keys.LOCAL_MAP]
         b = lm.shape[0]
         self._ensure_state(b, lm.shape[-1], lm.device)
-        mask = torch.ones(b, dtype=torch.bool, device=lm.device)
-        if tensordict is not None and "_reset" in tensordict:
-            mask = tensordict["_reset"].reshape(b)
-        self.reset_envs(mask)
+        self.reset_envs(reset_mask(tensordict, tensordict_reset))
         return tensordict_reset.set(keys.GOAL_DISTANCE, self.state["distance"].clone())
 
     # ---------------------------------------------------------------- map bookkeeping

@@ -54,6 +54,7 @@ from torchnav.perception.map_augment import (
     stair_points,
 )
 from torchnav.perception.projection import camera_points
+from torchnav.reset_mask import reset_mask
 from torchnav.sim.camera import Camera
 
 NUM_MAP_CHANNELS = 4 + NUM_SEMANTIC_CHANNELS
@@ -278,10 +279,7 @@ class SemanticMap(Transform):
         pose = tensordict_reset[keys.POSE]
         b = pose.shape[0]
         self._state(b, pose.device)
-        mask = torch.ones(b, dtype=torch.bool, device=pose.device)
-        if tensordict is not None and "_reset" in tensordict:
-            mask = tensordict["_reset"].reshape(b)
-        self.clear(mask, pose[:, :2])
+        self.clear(reset_mask(tensordict, tensordict_reset), pose[:, :2])
         self._frame(tensordict_reset)
         return self._write(tensordict_reset)
 
