@@ -18,6 +18,7 @@ PATH_LENGTH = "path_length"  # () float32: metres travelled in this episode
 EPISODE_STEPS = "episode_steps"  # () int64: low-level steps taken in this episode
 COLLIDED = "collided"  # () bool: the last forward move was blocked
 EPISODE_INDEX = "episode_index"  # () int64: index of the episode in its source
+START_DISTANCE = "start_distance"  # () float32: geodesic m from the start (SPL's l)
 # written by RenderRGBD
 RGB = "rgb"  # (H, W, 3) uint8
 DEPTH = "depth"  # (H, W, 1) float32, metres
@@ -29,6 +30,7 @@ SEMANTIC = "semantic"  # (H, W) int64 detected category ids (BACKGROUND = nothin
 LOCAL_MAP = "local_map"  # (K, M, M) uint8 0/1, K = 4 + 16: the agent's local window
 GLOBAL_MAP = "global_map"  # (4, M, M) uint8: first 4 channels of the 2M global map, 2x max-pooled
 STAIR_MAP = "stair_map"  # (M, M) uint8: stair obstacles near the agent (augmentation on)
+EXPLORED_AREA = "explored_area"  # () float32 m^2: explored cells of the full global map
 HEIGHT_MAP = "height_map"  # (2, M, M) float32 m: max height, local window and pooled global
 # written by MapObservation
 MAP_STD = "map_std"  # (24, M, M) float32: local 4 + pooled global 4 + 16 semantic
@@ -41,3 +43,9 @@ GOAL = "goal"  # (2,) float32 in [0, 1]^2: long-term goal as (row, col) fraction
 GOAL_WORLD = "goal_world"  # (2,) float32: the long-term goal in world x, y (m)
 GOAL_DISTANCE = "goal_distance"  # () float32: planner's map distance (m) to its goal, inf
 MACRO_STEPS = "macro_steps"  # () int64: low-level steps executed in the last macro step
+# written by the policy stage
+GOAL_INDEX = "goal_index"  # () int64: discrete / frontier action (index of a candidate goal)
+FRONTIER_GOALS = "frontier_goals"  # (K, 2) float32: top-K frontier goals, (row, col) fractions
+FRONTIER_FEATURES = "frontier_features"  # (K, 4) float32: goal row, col, log size, distance
+FRONTIER_MASK = "frontier_mask"  # (K,) bool: which frontier slots hold a candidate
+HIDDEN = "hidden"  # (F,) float32: the actor-critic trunk's features

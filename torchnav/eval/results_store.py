@@ -20,12 +20,13 @@ import os
 from pathlib import Path
 
 
-def _diff(old: dict, new: dict, prefix: str = "") -> list[str]:
+def config_diff(old: dict, new: dict, prefix: str = "") -> list[str]:
+    """Return one line per nested key whose value differs between two configs."""
     out = []
     for k in sorted(set(old) | set(new)):
         a, b = old.get(k), new.get(k)
         if isinstance(a, dict) and isinstance(b, dict):
-            out += _diff(a, b, f"{prefix}{k}.")
+            out += config_diff(a, b, f"{prefix}{k}.")
         elif a != b:
             out.append(f"{prefix}{k}: {a!r} in the stored run, {b!r} now")
     return out
@@ -40,7 +41,7 @@ class ResultsStore:
         cfg_path = self.dir / "config.json"
         if cfg_path.exists():
             stored = json.loads(cfg_path.read_text())
-            diff = _diff(stored, config)
+            diff = config_diff(stored, config)
             if diff:
                 raise ValueError(f"resume: {self.dir} holds a run with another config ("
                                  + "; ".join(diff) + "); use another out_dir")

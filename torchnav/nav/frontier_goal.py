@@ -30,6 +30,8 @@ Labelling uses scipy.ndimage on the CPU, once per high-level step for the whole 
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import torch
 import torch.nn.functional as F
@@ -81,6 +83,69 @@ def frontier_map(local_map: torch.Tensor, obstacle_dilation: int = 2) -> torch.T
     return region & next_to_unknown & ~disk_dilation(obstacle, obstacle_dilation)
 
 
+class FrontierClusters(NamedTuple):
+    """Frontier clusters of a batch, one entry per label (label 0 is no cluster)."""
+
+    plane: np.ndarray  # (n + 1,) env of each label
+    size: np.ndarray  # (n + 1,) cells
+    dist: np.ndarray  # (n + 1,) metres from the agent to the centroid
+    ok: np.ndarray  # (n + 1,) bool: a candidate (big enough, inside the band)
+    cell: np.ndarray  # (n + 1, 2) (row, col) of the cluster cell nearest its centroid
+
+
+def frontier_clusters(td: TensorDictBase, min_cells: int = 4,
+                      band: tuple[float, float] = (1.0, 1e9), obstacle_dilation: int = 2,
+                      resolution: float = 0.05) -> FrontierClusters:
+    """Return the frontier clusters of the pooled ``global_map`` in ``td``."""
+    lm, pose, origin = td[keys.GLOBAL_MAP], td[keys.POSE], td[keys.GLOBAL_MAP_ORIGIN]
+    m = lm.shape[-1]
+    res = 2 * resolution  # the pooled global map's cells
+    front = frontier_map(lm, obstacle_dilation).cpu().numpy()
+    labels, n = ndimage.label(front, structure=_PLANE8)
+    flat = labels.ravel()
+    sizes = np.bincount(flat, minlength=n + 1).astype(np.float64)
+    rr, cc = np.meshgrid(np.arange(m), np.arange(m), indexing="ij")
+    rr = np.broadcast_to(rr, labels.shape).ravel()
+    cc = np.broadcast_to(cc, labels.shape).ravel()
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cen_r = np.bincount(flat, rr, n + 1) / sizes
+        cen_c = np.bincount(flat, cc, n + 1) / sizes
+    plane = _label_planes(labels, n)
+    agent = ((pose[:, :2] - origin) / res).flip(-1).cpu().numpy()  # (row, col)
+    dist = np.hypot(cen_r - agent[plane, 0], cen_c - agent[plane, 1]) * res
+    ok = (sizes > min_cells) & (dist >= band[0]) & (dist <= band[1])
+    ok[0] = False
+    inside = np.flatnonzero(flat)  # the cluster cell nearest the centroid (first on ties)
+    d2 = (rr[inside] - cen_r[flat[inside]]) ** 2 + (cc[inside] - cen_c[flat[inside]]) ** 2
+    order = inside[np.lexsort((d2, flat[inside]))]
+    first = np.ones(order.shape[0], bool)
+    first[1:] = flat[order[1:]] != flat[order[:-1]]
+    pick = order[first] % (m * m)
+    cell = np.zeros((n + 1, 2), np.int64)
+    cell[flat[order[first]], 0], cell[flat[order[first]], 1] = pick // m, pick % m
+    return FrontierClusters(plane, sizes, dist, ok, cell)
+
+
+def local_fraction(cells: torch.Tensor, td: TensorDictBase, map_size: int, resolution: float
+                   ) -> torch.Tensor:
+    """Return (..., 2) pooled-global-map ``cells`` (row, col) as local-map fractions."""
+    res = 2 * resolution
+    origin = td[keys.GLOBAL_MAP_ORIGIN].view(-1, *([1] * (cells.dim() - 2)), 2)
+    world = origin + (cells.float().flip(-1) + 0.5) * res
+    local = td[keys.MAP_ORIGIN].view_as(origin)
+    return ((world - local) / (map_size * resolution)).flip(-1).clamp(0.0, 1.0)
+
+
+def fallback_cell(td: TensorDictBase, fallback: float, resolution: float) -> np.ndarray:
+    """Return (B, 2) the pooled-map cell ``fallback`` metres behind each agent."""
+    pose, origin = td[keys.POSE], td[keys.GLOBAL_MAP_ORIGIN]
+    m, res = td[keys.GLOBAL_MAP].shape[-1], 2 * resolution
+    agent = ((pose[:, :2] - origin) / res).flip(-1).cpu().numpy()
+    yaw = pose[:, 2].cpu().numpy()
+    behind = agent - fallback / res * np.stack([np.sin(yaw), np.cos(yaw)], -1)
+    return np.clip(behind, 0, m - 1)
+
+
 class FrontierGoal(TensorDictModuleBase):
     """Frontier goal policy; see the module doc."""
 
@@ -97,36 +162,10 @@ class FrontierGoal(TensorDictModuleBase):
         self.m, self.res = map_size, resolution
 
     def forward(self, td: TensorDictBase) -> TensorDictBase:
-        lm, pose, origin = td[keys.GLOBAL_MAP], td[keys.POSE], td[keys.GLOBAL_MAP_ORIGIN]
-        b, _, m, _ = lm.shape
-        res = 2 * self.res  # the pooled global map's cells
-        front = frontier_map(lm, self.obstacle_dilation).cpu().numpy()
-        labels, n = ndimage.label(front, structure=_PLANE8)
-        flat = labels.ravel()
-        sizes = np.bincount(flat, minlength=n + 1).astype(np.float64)
-        rr, cc = np.meshgrid(np.arange(m), np.arange(m), indexing="ij")
-        rr = np.broadcast_to(rr, labels.shape).ravel()
-        cc = np.broadcast_to(cc, labels.shape).ravel()
-        with np.errstate(invalid="ignore", divide="ignore"):
-            cen_r = np.bincount(flat, rr, n + 1) / sizes
-            cen_c = np.bincount(flat, cc, n + 1) / sizes
-        plane = _label_planes(labels, n)
-        agent = ((pose[:, :2] - origin) / res).flip(-1).cpu().numpy()  # (row, col)
-        dist = np.hypot(cen_r - agent[plane, 0], cen_c - agent[plane, 1]) * res
-        ok = (sizes > self.min_cells) & (dist >= self.band[0]) & (dist <= self.band[1])
-        ok[0] = False
-        score = {"default": sizes, "nearest": -dist, "farthest": dist}[self.selection]
-        score = np.where(ok, score, -np.inf)
-        best = _best_per_plane(score, plane, b)
-        goal = np.empty((b, 2))
-        for_env = best >= 0
-        d2 = (rr - cen_r[labels.ravel()]) ** 2 + (cc - cen_c[labels.ravel()]) ** 2
-        d2 = np.where(flat == np.repeat(np.maximum(best, 0), m * m), d2, np.inf).reshape(b, -1)
-        cell = d2.argmin(1)
-        goal[:, 0], goal[:, 1] = cell // m, cell % m
-        yaw = pose[:, 2].cpu().numpy()
-        behind = agent - self.fallback / res * np.stack([np.sin(yaw), np.cos(yaw)], -1)
-        goal = np.where(for_env[:, None], goal, np.clip(behind, 0, m - 1))
-        world = origin + (torch.from_numpy(goal).float().to(lm.device).flip(-1) + 0.5) * res
-        frac = ((world - td[keys.MAP_ORIGIN]) / (self.m * self.res)).flip(-1)
-        return td.set(keys.GOAL, frac.clamp(0.0, 1.0))
+        c = frontier_clusters(td, self.min_cells, self.band, self.obstacle_dilation, self.res)
+        score = {"default": c.size, "nearest": -c.dist, "farthest": c.dist}[self.selection]
+        best = _best_per_plane(np.where(c.ok, score, -np.inf), c.plane, td.batch_size[0])
+        cell = np.where((best >= 0)[:, None], c.cell[np.maximum(best, 0)],
+                        fallback_cell(td, self.fallback, self.res))
+        goal = torch.from_numpy(cell).to(td[keys.POSE].device)
+        return td.set(keys.GOAL, local_fraction(goal, td, self.m, self.res))

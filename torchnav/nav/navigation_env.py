@@ -20,7 +20,9 @@ map) up to ``macro_steps`` times, and returns the last observation.
 
 from __future__ import annotations
 
-from torchrl.envs import Compose, TransformedEnv
+from collections.abc import Sequence
+
+from torchrl.envs import Compose, Transform, TransformedEnv
 
 from torchnav.enhance.dynamic_goal import DynamicGoalSelection
 from torchnav.enhance.remapping_mask import RemappingMask
@@ -35,6 +37,7 @@ from torchnav.nav.random_goal import RandomGoal
 from torchnav.perception.detect import Detect
 from torchnav.perception.semantic_map import SemanticMap
 from torchnav.sim.env import ObjectNavEnv
+from torchnav.sim.episode_source import EpisodeSource
 from torchnav.sim.render_rgbd import RenderRGBD
 from torchnav.sim.scene_store import SceneStore
 from torchnav.viz.episode_video import EpisodeVideo
@@ -58,14 +61,19 @@ def navigation_env(split: str = "val_mini", num_envs: int = 1, map_size: int = 2
                    augment: bool = False, untrap: bool = True, dynamic_goal: bool = True,
                    remapping: bool = True, macro_steps: int = 25, replan: str = "lazy",
                    compile: bool = False, max_steps: int = 500, seed: int = 0,
-                   video: bool = False,
+                   video: bool = False, height_map: bool = False,
+                   num_scenes: int | None = None, top: Sequence[Transform] = (),
                    store: SceneStore | None = None) -> TransformedEnv:
     """Return the full navigation env (high-level action ``goal``); see the module doc.
 
-    ``video=True`` adds an :class:`EpisodeVideo` of env 0's first episode."""
-    base = ObjectNavEnv(split, num_envs=num_envs, max_steps=max_steps, seed=seed, store=store)
+    ``video=True`` adds an :class:`EpisodeVideo` of env 0's first episode;
+    ``height_map=True`` makes the map keep heights; ``num_scenes`` restricts a sampled
+    split to its first houses; ``top`` transforms run after ``GoalToWorld``, once per
+    high-level step (one Compose: each appended transform would rebuild the specs)."""
+    source = EpisodeSource(split, store or SceneStore(), seed, num_scenes=num_scenes)
+    base = ObjectNavEnv(num_envs=num_envs, max_steps=max_steps, seed=seed, source=source)
     stages = [RenderRGBD(compile=compile), Detect(detector, **(detector_options or {})),
-              SemanticMap(map_size, augment=augment)]
+              SemanticMap(map_size, augment=augment, height_map=height_map)]
     stages += [RemappingMask()] if remapping else []
     stages += [TraceRecorder()]
     stages += [UntrapHelper()] if untrap else []
@@ -73,4 +81,4 @@ def navigation_env(split: str = "val_mini", num_envs: int = 1, map_size: int = 2
     stages += [planner] + ([EpisodeVideo(planner)] if video else [])
     stages += [DynamicGoalSelection()] if dynamic_goal else []
     low = TransformedEnv(base, Compose(*stages))
-    return TransformedEnv(MacroStep(low, macro_steps), GoalToWorld(map_size))
+    return TransformedEnv(MacroStep(low, macro_steps), Compose(GoalToWorld(map_size), *top))

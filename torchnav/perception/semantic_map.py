@@ -7,7 +7,7 @@ category needs >= 5 points in a cell. Frames are accumulated (max) into a global
 of ``2 M`` cells centred on the agent's start; ``local_map`` is the M x M window,
 re-centred on the agent every ``recentre_every`` steps (one goal step; ``local_map_origin``
 is the world x, y of its cell (0, 0) corner, rows growing with y; ``global_map_origin``
-that of the global map), and
+that of the global map), ``explored_area`` the explored m^2 of the global map, and
 ``global_map`` is the global map's first four channels max-pooled 2x to M x M (the
 "global 4" of the policy's standard input). Maps are uint8 0/1: a step writes a copy
 of the window, and at B = 16, M = 240 a float32 copy alone costs 19 ms.
@@ -42,7 +42,7 @@ from typing import NamedTuple
 
 import torch
 from tensordict import TensorDictBase
-from torchrl.data import Bounded, Composite, Unbounded
+from torchrl.data import Binary, Bounded, Composite, Unbounded
 from torchrl.envs.transforms import Transform
 
 from torchnav import keys
@@ -260,6 +260,8 @@ class SemanticMap(Transform):
         td.set(keys.MAP_ORIGIN, self.window_origin())
         td.set(keys.GLOBAL_MAP, self.pooled.clone())
         td.set(keys.GLOBAL_MAP_ORIGIN, self.origin.clone())
+        explored = self.glob[:, EXPLORED].sum((1, 2), dtype=torch.float32)
+        td.set(keys.EXPLORED_AREA, explored * self.res ** 2)
         if self.aug.stairs:
             td.set(keys.STAIR_MAP, self.local[:, STAIRS].clone())
         if self.height:
@@ -302,12 +304,14 @@ class SemanticMap(Transform):
     def transform_observation_spec(self, observation_spec: Composite) -> Composite:
         b, m, dev = observation_spec.shape, self.m, observation_spec.device
         u8 = dict(dtype=torch.uint8, device=dev)
-        observation_spec[keys.LOCAL_MAP] = Bounded(0, 1, (*b, NUM_MAP_CHANNELS, m, m), **u8)
-        observation_spec[keys.GLOBAL_MAP] = Bounded(0, 1, (*b, NUM_POOLED, m, m), **u8)
+        # Binary, not Bounded: a Bounded spec's per-element bounds cost ~30 ms per copy
+        observation_spec[keys.LOCAL_MAP] = Binary(m, (*b, NUM_MAP_CHANNELS, m, m), **u8)
+        observation_spec[keys.GLOBAL_MAP] = Binary(m, (*b, NUM_POOLED, m, m), **u8)
         observation_spec[keys.MAP_ORIGIN] = Unbounded((*b, 2), device=dev)
         observation_spec[keys.GLOBAL_MAP_ORIGIN] = Unbounded((*b, 2), device=dev)
+        observation_spec[keys.EXPLORED_AREA] = Unbounded(b, device=dev)
         if self.aug.stairs:
-            observation_spec[keys.STAIR_MAP] = Bounded(0, 1, (*b, m, m), **u8)
+            observation_spec[keys.STAIR_MAP] = Binary(m, (*b, m, m), **u8)
         if self.height:
             observation_spec[keys.HEIGHT_MAP] = Bounded(0.0, self.band[1], (*b, 2, m, m),
                                                         device=dev)

@@ -43,8 +43,8 @@ class ObjectNavEnv(EnvBase):
     Observations: ``pose`` (x, y, yaw; Gaussian noise of ``pose_noise_std`` = (metres,
     radians) if set), ``goal_category``, ``floor_height`` and ``storey``; evaluation
     quantities ``distance_to_goal``, ``success``, ``path_length``, ``episode_steps``,
-    ``collided`` and ``episode_index`` are written too (privileged: for metrics and
-    rewards, not for policies). ``RenderRGBD`` adds the camera images.
+    ``collided``, ``episode_index`` and ``start_distance`` are written too (privileged:
+    for metrics and rewards, not for policies). ``RenderRGBD`` adds the camera images.
     """
 
     batch_locked = True
@@ -83,6 +83,7 @@ class ObjectNavEnv(EnvBase):
         self.steps = torch.zeros(n, **i64)
         self.path = torch.zeros(n, **f32)
         self.episode_index = torch.zeros(n, **i64)
+        self.start_distance = torch.zeros(n, **f32)
         self.ended = torch.zeros(n, 3, dtype=torch.bool, device=dev)  # stop, limit, success
         self.stair_split = torch.full((n,), float("inf"), **f32)
         self.origin = torch.zeros(n, 2, **f32)
@@ -108,6 +109,7 @@ class ObjectNavEnv(EnvBase):
                 keys.EPISODE_STEPS: Unbounded(n, dtype=torch.int64, device=dev),
                 keys.COLLIDED: Categorical(2, n, dtype=torch.bool, device=dev),
                 keys.EPISODE_INDEX: Unbounded(n, dtype=torch.int64, device=dev),
+                keys.START_DISTANCE: Unbounded(n, device=dev),
             },
             shape=n,
         )
@@ -183,6 +185,7 @@ class ObjectNavEnv(EnvBase):
         self.path[i] = 0.0
         self.ended[i] = False
         self.episode_index[i] = index
+        self.start_distance[i] = ep.geodesic_distance
         self.episodes[i] = ep
 
     def _grow(self, s: int, gy: int, gx: int) -> None:
@@ -214,6 +217,7 @@ class ObjectNavEnv(EnvBase):
                 keys.PATH_LENGTH: self.path.clone(),
                 keys.EPISODE_STEPS: self.steps.clone(),
                 keys.EPISODE_INDEX: self.episode_index.clone(),
+                keys.START_DISTANCE: self.start_distance.clone(),
             },
             batch_size=self.batch_size,
             device=self.device,
@@ -283,7 +287,7 @@ class ObjectNavEnv(EnvBase):
         return out
 
     _STATE = ("pose_true", "floor_z", "storey", "goal", "steps", "path", "episode_index",
-              "ended", "stair_split", "origin", "navigable", "height", "field")
+              "start_distance", "ended", "stair_split", "origin", "navigable", "height", "field")
 
     def to(self, device) -> ObjectNavEnv:
         """Move the env, its simulator state and scene tensors to ``device``."""

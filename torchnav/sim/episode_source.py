@@ -59,11 +59,13 @@ class EpisodeSource:
     """Hands out episodes: a frozen split in order (cycling), or sampled on the fly.
 
     ``sample=True`` (the default for ``train``) draws episodes with
-    :func:`sample_episode` from the split's scenes, seeded by ``seed``.
+    :func:`sample_episode` from the split's scenes, seeded by ``seed``; ``num_scenes``
+    keeps only the first ``num_scenes`` of them (training on a small set of houses).
     """
 
     def __init__(self, split: str = "val_mini", store: SceneStore | None = None, seed: int = 0,
-                 sample: bool | None = None, episodes: list[Episode] | None = None):
+                 sample: bool | None = None, episodes: list[Episode] | None = None,
+                 num_scenes: int | None = None):
         self.store = store or SceneStore()
         loaded = load_split(split) if episodes is None else None
         if loaded and loaded.success_rule != self.store.success_rule:
@@ -75,6 +77,11 @@ class EpisodeSource:
         self.scenes = sorted(loaded.scenes) if loaded else sorted({e.scene_id for e in
                                                                     self.episodes})
         self.sample = (split == "train") if sample is None else sample
+        if num_scenes is not None:
+            if not self.sample or not 1 <= num_scenes <= len(self.scenes):
+                raise ValueError(f"num_scenes={num_scenes}: must be in 1..{len(self.scenes)} "
+                                 "and needs a sampled source (split='train' or sample=True)")
+            self.scenes = self.scenes[:num_scenes]
         if not self.sample and not self.episodes:
             raise ValueError(f"split={split!r} has no episodes; use sample=True")
         self.skip: set[int] = set()  # split indices done by an earlier, resumed run
