@@ -1,0 +1,257 @@
+"""Actor-critic, action spaces, rewards, backbones and the PPO update."""
+
+import math
+
+import pytest
+import torch
+from tensordict import TensorDict
+from torchvision.models import VisionTransformer, resnet18
+
+from torchnav import keys
+from torchnav.policy.actor_critic import ActorCritic, PolicySpec
+from torchnav.policy.backbones import backbone, load_backbone_weights
+from torchnav.policy.beta import IndependentBeta
+from torchnav.policy.candidate_goal import CandidateGoal
+from torchnav.policy.checkpoint import load_actor_critic, save_atomic
+from torchnav.policy.frontier_candidates import FrontierCandidates
+from torchnav.policy.map_encoder import MapEncoder
+from torchnav.policy.policy_env import policy_env
+from torchnav.policy.ppo_update import PPOSettings, PPOUpdate
+from torchnav.rewards import ObjectNavReward
+
+SMALL = dict(network="semexp", pool=1)
+
+
+@pytest.fixture(scope="module", params=["continuous", "discrete", "frontier"])
+def env_and_policy(request):
+    spec = PolicySpec(action=request.param, **SMALL)
+    env = policy_env(spec, "val_mini", num_envs=3, macro_steps=2)
+    torch.manual_seed(0)
+    return env, ActorCritic(spec)
+
+
+def test_actor_output_matches_the_env_action_spec(env_and_policy):
+    env, ac = env_and_policy
+    td = env.reset()
+    for _ in range(2):
+        td = ac.act(td)
+        key = ac.spec.action_key
+        assert env.full_action_spec[key].is_in(td[key])
+        if key == keys.GOAL:
+            assert bool(((td[key] > 0) & (td[key] < 1)).all())
+        else:
+            assert td[key].dtype == torch.int64
+            assert bool(((td[key] >= 0) & (td[key] < ac.spec.num_choices)).all())
+            if ac.spec.action == "frontier":  # never an empty slot
+                rows = torch.arange(3)
+                assert bool(td[keys.FRONTIER_MASK][rows, td[key]].all())
+        assert torch.isfinite(td[ac.log_prob_key]).all()
+        td = env.step(td)["next"]
+
+
+def test_masked_frontier_slots_are_never_sampled():
+    ac = ActorCritic(PolicySpec(action="frontier", **SMALL))
+    mask = torch.zeros(64, 8, dtype=torch.bool)
+    mask[:, 2] = mask[:, 5] = True
+    td = TensorDict({keys.MAP_RGB: torch.zeros(64, 3, 240, 240, dtype=torch.uint8),
+                     keys.ORIENTATION: torch.zeros(64, dtype=torch.long),
+                     keys.GOAL_CATEGORY: torch.zeros(64, dtype=torch.long),
+                     keys.FRONTIER_FEATURES: torch.rand(64, 8, 4), keys.FRONTIER_MASK: mask},
+                    [64])
+    idx = ac.act(td)[keys.GOAL_INDEX]
+    assert set(idx.tolist()) <= {2, 5} and len(set(idx.tolist())) == 2
+
+
+def test_beta_log_prob_is_finite_at_the_square_edges():
+    d = IndependentBeta(torch.full((1, 2), 2.0), torch.full((1, 2), 3.0))
+    lp = d.log_prob(torch.tensor([[0.0, 1.0]]))
+    assert torch.isfinite(lp).all()
+    # Beta(2, 3) density at 0.3: 12 * 0.3 * 0.7^2
+    ref = 2 * math.log(12 * 0.3 * 0.7 ** 2)
+    assert d.log_prob(torch.tensor([[0.3, 0.3]])).item() == pytest.approx(ref, rel=1e-5)
+
+
+def test_candidate_goal_maps_fixed_and_frontier_indices():
+    fixed = CandidateGoal([[0.1, 0.2], [0.9, 0.8]])
+    td = TensorDict({keys.GOAL_INDEX: torch.tensor([1, 0])}, [2])
+    assert torch.allclose(fixed.inv(td)[keys.GOAL], torch.tensor([[0.9, 0.8], [0.1, 0.2]]))
+    front = CandidateGoal(3)
+    goals = torch.arange(12.0).view(2, 3, 2) / 12
+    td = TensorDict({keys.GOAL_INDEX: torch.tensor([2, 1]), keys.FRONTIER_GOALS: goals}, [2])
+    assert torch.equal(front.inv(td)[keys.GOAL], torch.stack([goals[0, 2], goals[1, 1]]))
+    with pytest.raises(ValueError, match="goal_index"):
+        front.inv(td.set(keys.GOAL_INDEX, torch.tensor([3, 0])))
+    with pytest.raises(ValueError, match="candidates"):
+        CandidateGoal([[0.1, 1.5]])
+
+
+def test_frontier_candidates_rank_clusters_by_size():
+    # 10 cm cells; two explored free blocks far apart: the larger one's ring is slot 0
+    gm = torch.zeros(1, 4, 80, 80, dtype=torch.uint8)
+    gm[0, 1, 5:15, 5:15] = 1  # 10 x 10 block: ring of 36 cells
+    gm[0, 1, 40:70, 40:70] = 1  # 30 x 30 block: ring of 116 cells
+    td = TensorDict({keys.GLOBAL_MAP: gm, keys.GLOBAL_MAP_ORIGIN: torch.zeros(1, 2),
+                     keys.MAP_ORIGIN: torch.zeros(1, 2),
+                     keys.POSE: torch.tensor([[5.5, 5.5, 0.0]])}, [1])
+    out = FrontierCandidates(4, map_size=160, band=(0.0, 100.0)).candidates(td)
+    assert out[keys.FRONTIER_MASK].tolist() == [[True, False, False, False]]
+    # only the block the agent stands in is "the largest explored free region"
+    gm[0, 1, 5:15, 5:15] = 0
+    gm[0, 1, 20:40, 40:41] = 1  # a corridor joins a second lobe to the big block
+    gm[0, 1, 5:20, 30:50] = 1
+    out = FrontierCandidates(4, map_size=160, band=(0.0, 100.0), obstacle_dilation=0
+                             ).candidates(td)
+    assert out[keys.FRONTIER_MASK][0, 0]
+    sizes = out[keys.FRONTIER_FEATURES][0, :, 2]
+    valid = out[keys.FRONTIER_MASK][0]
+    assert torch.all(sizes[valid][:-1] >= sizes[valid][1:])  # largest first
+    goals = out[keys.FRONTIER_GOALS][0]
+    assert torch.equal(goals[~valid], goals[:1].expand(int((~valid).sum()), 2))
+
+
+def test_frontier_candidates_fall_back_behind_the_agent():
+    gm = torch.zeros(1, 4, 80, 80, dtype=torch.uint8)
+    td = TensorDict({keys.GLOBAL_MAP: gm, keys.GLOBAL_MAP_ORIGIN: torch.zeros(1, 2),
+                     keys.MAP_ORIGIN: torch.zeros(1, 2),
+                     keys.POSE: torch.tensor([[4.0, 4.0, 0.0]])}, [1])  # facing +x
+    out = FrontierCandidates(2, map_size=160).candidates(td)
+    assert out[keys.FRONTIER_MASK].tolist() == [[True, False]]
+    row, col = (out[keys.FRONTIER_GOALS][0, 0] * 8.0).tolist()  # metres in the 8 m window
+    assert row == pytest.approx(4.05, abs=0.06) and col == pytest.approx(1.05, abs=0.06)
+
+
+def test_reward_type2_and_unreachable_progress():
+    cur = TensorDict({keys.EXPLORED_AREA: torch.tensor([1.0, 1.0]),
+                      keys.DISTANCE_TO_GOAL: torch.tensor([4.0, math.inf])}, [2])
+    nxt = TensorDict({keys.EXPLORED_AREA: torch.tensor([6.0, 1.0]),
+                      keys.DISTANCE_TO_GOAL: torch.tensor([1.0, 2.0]),
+                      keys.SUCCESS: torch.tensor([True, False]),
+                      keys.MACRO_STEPS: torch.tensor([10, 25])}, [2])
+    r2 = ObjectNavReward("type2", exploration=0.1, success=2.0, step_penalty=0.01)
+    assert r2.reward(cur, nxt).tolist() == pytest.approx([0.5 + 2.0 - 0.1, -0.25])
+    r1 = ObjectNavReward("type1", exploration=0.1, progress=0.5)
+    assert r1.reward(cur, nxt).tolist() == pytest.approx([0.5 + 1.5, 0.0])
+    with pytest.raises(ValueError, match="type1"):
+        ObjectNavReward("type3")
+
+
+def test_env_reward_counts_explored_area_gain():
+    spec = PolicySpec(**SMALL)
+    env = policy_env(spec, "val_mini", num_envs=2, macro_steps=3, reward="type2",
+                     reward_options=dict(exploration=1.0, success=0.0, step_penalty=0.0))
+    td = env.reset()
+    td = env.step(ActorCritic(spec).act(td))
+    gain = td["next", keys.EXPLORED_AREA] - td[keys.EXPLORED_AREA]
+    assert td["next", "reward"].view(-1).tolist() == pytest.approx(gain.tolist())
+    assert bool((td[keys.EXPLORED_AREA] > 0.0).all())  # the first frame already maps some
+
+
+def _fixed_batch(spec: PolicySpec, b: int = 4, t: int = 6) -> TensorDict:
+    g = torch.Generator().manual_seed(0)
+
+    def obs():
+        return {keys.MAP_RGB: torch.randint(0, 255, (b, t, 3, 240, 240), generator=g,
+                                            dtype=torch.uint8),
+                keys.ORIENTATION: torch.randint(0, 72, (b, t), generator=g),
+                keys.GOAL_CATEGORY: torch.randint(0, 6, (b, t), generator=g)}
+
+    batch = TensorDict({**obs(), "next": TensorDict({
+        **obs(), "reward": torch.rand(b, t, 1, generator=g),
+        "done": torch.zeros(b, t, 1, dtype=torch.bool),
+        "terminated": torch.zeros(b, t, 1, dtype=torch.bool)}, [b, t])}, [b, t])
+    return batch
+
+
+def test_one_ppo_update_lowers_the_loss_on_a_fixed_batch():
+    torch.manual_seed(0)
+    spec = PolicySpec(**SMALL)
+    ac = ActorCritic(spec)
+    batch = _fixed_batch(spec)
+    ac.act(batch)  # the behaviour policy's goals and log-probs
+    upd = PPOUpdate(ac, PPOSettings(lr=1e-3, epochs=4, minibatch=8))
+    flat = upd.advantages(batch.clone()).select(*upd._keep).reshape(-1)
+
+    def total():
+        with torch.no_grad():
+            out = upd.losses(flat.clone())
+        return float(out["loss_objective"] + out["loss_critic"] + out["loss_entropy"])
+
+    before = total()
+    stats = upd(batch)
+    assert total() < before - 1e-3
+    assert stats["lr"] == 1e-3 and 0 <= stats["clip_fraction"] <= 1
+
+
+def test_linear_schedule_decays_the_learning_rate():
+    ac = ActorCritic(PolicySpec(**SMALL))
+    upd = PPOUpdate(ac, PPOSettings(lr=1e-3, lr_schedule="linear"), total_updates=4)
+    for _ in range(2):
+        upd.optimizer.step()  # no gradients: leaves the weights, keeps the usual order
+        upd.scheduler.step()
+    assert upd.optimizer.param_groups[0]["lr"] == pytest.approx(5e-4)
+    with pytest.raises(ValueError, match="lr_schedule"):
+        PPOSettings(lr_schedule="cosine")
+
+
+def test_checkpoint_round_trip_and_wrong_architecture(tmp_path):
+    torch.manual_seed(1)
+    spec = PolicySpec(action="discrete", **SMALL)
+    ac = ActorCritic(spec)
+    path = tmp_path / "policy.pt"
+    save_atomic({"spec": spec.as_dict(), "model": ac.state_dict()}, path)
+    back = load_actor_critic(path, expect=spec)
+    td = _fixed_batch(spec, 2, 1)[:, 0]
+    a, b = ac.trunk(td.clone())[keys.HIDDEN], back.trunk(td.clone())[keys.HIDDEN]
+    assert torch.equal(a, b)
+    with pytest.raises(ValueError, match="action='discrete'"):
+        load_actor_critic(path, expect=PolicySpec(action="continuous", **SMALL))
+    torch.save({"weights": 1}, tmp_path / "other.pt")
+    with pytest.raises(ValueError, match="not a torchnav policy checkpoint"):
+        load_actor_critic(tmp_path / "other.pt")
+
+
+def test_observation_the_backbone_cannot_take():
+    enc = MapEncoder("semexp", in_channels=24, map_size=240)
+    with pytest.raises(ValueError, match=r"\(24, 240, 240\)"):
+        enc(torch.zeros(1, 3, 240, 240), torch.zeros(1, dtype=torch.long),
+            torch.zeros(1, dtype=torch.long))
+    with pytest.raises(ValueError, match="patches_per_side"):
+        backbone("vit", 3, 250)
+    with pytest.raises(ValueError, match="network='alexnet'"):
+        backbone("alexnet", 3, 240)
+    with pytest.raises(ValueError, match="obs='rgbd'"):
+        PolicySpec(obs="rgbd")
+
+
+def test_pretrained_resnet_weights_load_with_an_adapted_first_conv(tmp_path):
+    ref = resnet18(weights=None)
+    torch.save(ref.state_dict(), tmp_path / "r18.pth")
+    net, _ = backbone("resnet18", 24, 120)
+    load_backbone_weights(net, tmp_path / "r18.pth")
+    assert torch.equal(net.layer3[0].conv1.weight, ref.layer3[0].conv1.weight)
+    want = ref.conv1.weight.mean(1, keepdim=True).repeat(1, 24, 1, 1) * 3 / 24
+    assert torch.allclose(net.conv1.weight, want)
+    # a constant image gives the same first-layer response with 3 or 24 channels
+    x3, x24 = torch.ones(1, 3, 32, 32), torch.ones(1, 24, 32, 32)
+    mean_ref = torch.nn.functional.conv2d(x3, ref.conv1.weight.mean(1, keepdim=True).repeat(
+        1, 3, 1, 1), stride=2, padding=3)
+    assert torch.allclose(net.conv1(x24), mean_ref, atol=1e-5)
+    with pytest.raises(FileNotFoundError, match="never downloaded"):
+        load_backbone_weights(net, tmp_path / "missing.pth")
+
+
+def test_pretrained_vit_weights_resize_patches_and_positions(tmp_path):
+    ref = VisionTransformer(64, 16, 2, 2, 32, 64)  # a 4 x 4 grid of 16-px patches
+    torch.save(ref.state_dict(), tmp_path / "vit.pth")
+    net, width = backbone("vit", 3, 96, patches_per_side=2, vit_layers=2, vit_heads=2,
+                          vit_width=32, vit_mlp=64)  # a 2 x 2 grid of 48-px patches
+    load_backbone_weights(net, tmp_path / "vit.pth")
+    assert width == 32 and net.conv_proj.weight.shape == (32, 3, 48, 48)
+    assert torch.equal(net.encoder.layers[1].mlp[0].weight, ref.encoder.layers[1].mlp[0].weight)
+    assert net.encoder.pos_embedding.shape == (1, 5, 32)
+    assert torch.equal(net.encoder.pos_embedding[:, 0], ref.encoder.pos_embedding[:, 0])
+    # the resized kernel keeps a constant patch's response (area-rescaled)
+    x_ref, x_new = torch.ones(1, 3, 16, 16), torch.ones(1, 3, 48, 48)
+    r = torch.nn.functional.conv2d(x_ref, ref.conv_proj.weight)
+    n = torch.nn.functional.conv2d(x_new, net.conv_proj.weight)
+    assert torch.allclose(r, n, rtol=0.05, atol=0.05)

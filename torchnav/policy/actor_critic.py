@@ -1,0 +1,184 @@
+"""``ActorCritic``: shared-trunk actor-critic for the long-term goal, one per policy setting.
+
+A :class:`PolicySpec` names the architecture (observation encoding, action space,
+backbone, map size, ...); :class:`ActorCritic` builds it as TensorDict modules:
+
+* ``trunk``: :class:`~torchnav.policy.map_encoder.MapEncoder` over ``map_std`` or
+  ``map_rgb``, ``orientation`` and ``goal_category`` -> ``hidden``;
+* ``actor``: a ``ProbabilisticActor`` on ``hidden``:
+  ``continuous`` -> ``goal`` ~ Beta per coordinate (concentrations 1 + softplus, so
+  unimodal; initialised near uniform), ``discrete`` -> ``goal_index`` ~ Categorical over
+  the fixed candidates, ``frontier`` -> ``goal_index`` ~ MaskedCategorical over the
+  frontier slots (one logit per slot from ``hidden`` and the slot's features; empty
+  slots masked);
+* ``critic``: a ``ValueOperator`` on ``hidden`` -> ``state_value``;
+* ``policy``: trunk then actor, what a collector runs.
+
+The trunk is run once per sample and read by both heads (PPO updates run it with
+gradients, then the loss's actor and critic read ``hidden``).
+
+>>> import torch
+>>> from tensordict import TensorDict
+>>> ac = ActorCritic(PolicySpec(obs="compressed", action="continuous", network="semexp",
+...                             pool=1))
+>>> td = TensorDict({"map_rgb": torch.zeros(3, 3, 240, 240, dtype=torch.uint8),
+...                  "orientation": torch.zeros(3, dtype=torch.long),
+...                  "goal_category": torch.zeros(3, dtype=torch.long)}, [3])
+>>> out = ac.policy(td)
+>>> out["goal"].shape, bool(((out["goal"] > 0) & (out["goal"] < 1)).all())
+(torch.Size([3, 2]), True)
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, fields
+
+import torch
+import torch.nn.functional as F
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModule, TensorDictSequential
+from torch import distributions as D
+from torch import nn
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+from torchrl.modules import MaskedCategorical, ProbabilisticActor, ValueOperator
+
+from torchnav import keys
+from torchnav.policy.beta import IndependentBeta
+from torchnav.policy.candidate_goal import corner_candidates
+from torchnav.policy.frontier_candidates import NUM_FRONTIER_FEATURES
+from torchnav.policy.map_encoder import MapEncoder
+
+OBSERVATIONS = {"standard": (keys.MAP_STD, 24), "height": (keys.MAP_STD, 24),
+                "compressed": (keys.MAP_RGB, 3)}
+ACTIONS = ("continuous", "discrete", "frontier")
+
+
+@dataclass(frozen=True)
+class PolicySpec:
+    """What a checkpoint's network is: every field must match to load it."""
+
+    obs: str = "compressed"  # one of OBSERVATIONS
+    action: str = "continuous"  # one of ACTIONS
+    network: str = "resnet18"  # one of backbones.NETWORKS
+    map_size: int = 240
+    pool: int = 2  # max-pool factor of the map before the backbone
+    hidden: int = 256
+    candidates: tuple = field(default_factory=lambda: tuple(corner_candidates()))  # discrete
+    num_frontiers: int = 8  # frontier slots
+    patches_per_side: int = 4  # ViT: 4 x 4 = 16 patches
+    vit_layers: int = 12
+    vit_heads: int = 12
+    vit_width: int = 768
+    vit_mlp: int = 3072
+
+    def __post_init__(self):
+        if self.obs not in OBSERVATIONS:
+            raise ValueError(f"obs={self.obs!r} is unknown; allowed: {list(OBSERVATIONS)}")
+        if self.action not in ACTIONS:
+            raise ValueError(f"action={self.action!r} is unknown; allowed: {list(ACTIONS)}")
+        object.__setattr__(self, "candidates", tuple(tuple(float(v) for v in c)
+                                                     for c in self.candidates))
+
+    @property
+    def action_key(self) -> str:
+        return keys.GOAL if self.action == "continuous" else keys.GOAL_INDEX
+
+    @property
+    def num_choices(self) -> int:
+        return len(self.candidates) if self.action == "discrete" else self.num_frontiers
+
+    def as_dict(self) -> dict:
+        d = asdict(self)
+        d["candidates"] = [list(c) for c in self.candidates]
+        return d
+
+    def mismatch(self, other: dict) -> list[str]:
+        """Return the fields whose value differs in ``other`` (a stored ``as_dict``)."""
+        mine = self.as_dict()
+        return [f.name for f in fields(self) if mine[f.name] != other.get(f.name)]
+
+
+class BetaHead(nn.Module):
+    """hidden -> Beta concentrations (1 + softplus) of the two goal coordinates."""
+
+    def __init__(self, hidden: int):
+        super().__init__()
+        self.linear = nn.Linear(hidden, 4)
+        nn.init.normal_(self.linear.weight, std=0.01)
+        nn.init.constant_(self.linear.bias, -2.0)  # 1 + softplus(-2) = 1.13: near uniform
+
+    def forward(self, h: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        c = 1.0 + F.softplus(self.linear(h))
+        return c[..., :2], c[..., 2:]
+
+
+class FrontierHead(nn.Module):
+    """(hidden, per-slot features) -> one logit per frontier slot."""
+
+    def __init__(self, hidden: int):
+        super().__init__()
+        self.score = nn.Sequential(nn.Linear(hidden + NUM_FRONTIER_FEATURES, 64), nn.ReLU(),
+                                   nn.Linear(64, 1))
+
+    def forward(self, h: torch.Tensor, feats: torch.Tensor) -> torch.Tensor:
+        h = h.unsqueeze(-2).expand(*feats.shape[:-1], h.shape[-1])
+        return self.score(torch.cat([h, feats], -1)).squeeze(-1)
+
+
+def _small_init(linear: nn.Linear) -> nn.Linear:
+    nn.init.normal_(linear.weight, std=0.01)
+    nn.init.zeros_(linear.bias)
+    return linear
+
+
+def _actor(spec: PolicySpec) -> ProbabilisticActor:
+    h, out = spec.hidden, [spec.action_key]
+    if spec.action == "continuous":
+        params = ["concentration1", "concentration0"]
+        head = TensorDictModule(BetaHead(h), in_keys=[keys.HIDDEN], out_keys=params)
+        return ProbabilisticActor(head, in_keys=params, out_keys=out,
+                                  distribution_class=IndependentBeta, return_log_prob=True)
+    if spec.action == "discrete":
+        head = TensorDictModule(_small_init(nn.Linear(h, spec.num_choices)),
+                                in_keys=[keys.HIDDEN], out_keys=["logits"])
+        return ProbabilisticActor(head, in_keys=["logits"], out_keys=out,
+                                  distribution_class=D.Categorical, return_log_prob=True)
+    head = TensorDictModule(FrontierHead(h), in_keys=[keys.HIDDEN, keys.FRONTIER_FEATURES],
+                            out_keys=["logits"])
+    return ProbabilisticActor(head, in_keys={"logits": "logits", "mask": keys.FRONTIER_MASK},
+                              out_keys=out, distribution_class=MaskedCategorical,
+                              return_log_prob=True)
+
+
+class ActorCritic(nn.Module):
+    """Trunk, actor and critic of one :class:`PolicySpec`; see the module doc.
+
+    ``weights``: a local file of pretrained backbone weights (see ``backbones``)."""
+
+    def __init__(self, spec: PolicySpec, weights: str | None = None):
+        super().__init__()
+        self.spec = spec
+        obs_key, channels = OBSERVATIONS[spec.obs]
+        vit = dict(patches_per_side=spec.patches_per_side, vit_layers=spec.vit_layers,
+                   vit_heads=spec.vit_heads, vit_width=spec.vit_width, vit_mlp=spec.vit_mlp)
+        encoder = MapEncoder(spec.network, channels, spec.map_size, spec.pool, spec.hidden,
+                             weights, **(vit if spec.network == "vit" else {}))
+        self.trunk = TensorDictModule(encoder, in_keys=[obs_key, keys.ORIENTATION,
+                                                        keys.GOAL_CATEGORY],
+                                      out_keys=[keys.HIDDEN])
+        self.actor = _actor(spec)
+        self.critic = ValueOperator(_small_init(nn.Linear(spec.hidden, 1)),
+                                    in_keys=[keys.HIDDEN])
+        self.policy = TensorDictSequential(self.trunk, self.actor)
+
+    @property
+    def log_prob_key(self) -> str:
+        return f"{self.spec.action_key}_log_prob"
+
+    def act(self, td: TensorDictBase, sample: bool = True) -> TensorDictBase:
+        """Write the action for ``td`` without gradients: sampled, or the distribution's
+        deterministic value (mean / most likely candidate)."""
+        kind = ExplorationType.RANDOM if sample else ExplorationType.DETERMINISTIC
+        with torch.no_grad(), set_exploration_type(kind):
+            return self.policy(td)
+

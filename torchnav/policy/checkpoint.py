@@ -1,0 +1,75 @@
+"""Training checkpoints: atomic writes, RNG state, and loading a policy by its spec.
+
+A checkpoint is a dict with ``spec`` (:meth:`PolicySpec.as_dict`) and ``model`` (the
+actor-critic's state dict), plus, for a training run, the optimizer, schedule, RNG
+states and counters. :func:`load_actor_critic` refuses a file whose network differs
+from the one asked for, naming the fields.
+
+>>> import tempfile, pathlib
+>>> from torchnav.policy.actor_critic import ActorCritic, PolicySpec
+>>> ac = ActorCritic(PolicySpec(network="semexp", pool=1))
+>>> path = pathlib.Path(tempfile.mkdtemp()) / "policy.pt"
+>>> save_atomic({"spec": ac.spec.as_dict(), "model": ac.state_dict()}, path)
+>>> load_actor_critic(path).spec == ac.spec
+True
+"""
+
+from __future__ import annotations
+
+import os
+import random
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from torchnav.policy.actor_critic import ActorCritic, PolicySpec
+
+
+def save_atomic(obj: dict, path: str | Path) -> None:
+    """Write ``obj`` with ``torch.save`` so that ``path`` is never half written."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    torch.save(obj, tmp)
+    os.replace(tmp, path)
+
+
+def rng_state() -> dict:
+    """Return the torch, numpy and Python RNG states."""
+    return {"torch": torch.get_rng_state(), "numpy": np.random.get_state(),
+            "python": random.getstate()}
+
+
+def set_rng_state(state: dict) -> None:
+    """Restore the states :func:`rng_state` returned."""
+    torch.set_rng_state(state["torch"])
+    np.random.set_state(state["numpy"])
+    random.setstate(state["python"])
+
+
+def read_checkpoint(path: str | Path) -> dict:
+    """Return the checkpoint dict at ``path`` (with a clear error if it is not one)."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"checkpoint={str(path)!r}: no such file")
+    ckpt = torch.load(path, map_location="cpu", weights_only=False)
+    if not isinstance(ckpt, dict) or "spec" not in ckpt or "model" not in ckpt:
+        raise ValueError(f"checkpoint={str(path)!r} is not a torchnav policy checkpoint "
+                         "(it needs 'spec' and 'model' entries)")
+    return ckpt
+
+
+def load_actor_critic(path: str | Path, expect: PolicySpec | None = None) -> ActorCritic:
+    """Return the actor-critic stored at ``path``; with ``expect``, its spec must match."""
+    ckpt = read_checkpoint(path)
+    if expect is not None:
+        bad = expect.mismatch(ckpt["spec"])
+        if bad:
+            got = ", ".join(f"{k}={ckpt['spec'].get(k)!r} (asked {getattr(expect, k)!r})"
+                            for k in bad)
+            raise ValueError(f"checkpoint={str(path)!r} holds another network: {got}")
+    spec = PolicySpec(**{**ckpt["spec"], "candidates": tuple(map(tuple,
+                                                                 ckpt["spec"]["candidates"]))})
+    ac = ActorCritic(spec)
+    ac.load_state_dict(ckpt["model"])
+    return ac

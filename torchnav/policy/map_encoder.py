@@ -1,0 +1,58 @@
+"""``MapEncoder``: the actor-critic trunk: map backbone + orientation and goal embeddings.
+
+The map (``map_std`` float, ``map_rgb`` uint8 scaled to [0, 1]) is max-pooled by
+``pool`` (SemExp feeds its CNN a 2x max-pooled map too), run through the backbone, and
+its features are joined with 8-wide embeddings of the orientation bin (72) and of the
+goal category (6), as in SemExp, then two 256-wide ReLU layers.
+
+>>> import torch
+>>> enc = MapEncoder("semexp", in_channels=3, map_size=240)
+>>> enc(torch.zeros(2, 3, 240, 240, dtype=torch.uint8), torch.tensor([0, 71]),
+...     torch.tensor([0, 5])).shape
+torch.Size([2, 256])
+"""
+
+from __future__ import annotations
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from torchnav.categories import GOAL_CATEGORIES
+from torchnav.perception.map_observation import NUM_ORIENTATIONS
+from torchnav.policy.backbones import backbone, load_backbone_weights
+
+
+class MapEncoder(nn.Module):
+    """Map + orientation + goal category -> ``hidden`` features; see the module doc."""
+
+    def __init__(self, network: str, in_channels: int, map_size: int, pool: int = 1,
+                 hidden: int = 256, weights: str | None = None, **backbone_options):
+        super().__init__()
+        if pool < 1 or map_size % pool:
+            raise ValueError(f"pool={pool} must be >= 1 and divide map_size={map_size}")
+        self.in_channels, self.map_size, self.pool = in_channels, map_size, pool
+        self.backbone, width = backbone(network, in_channels, map_size // pool,
+                                        **backbone_options)
+        if weights:
+            load_backbone_weights(self.backbone, weights)
+        self.orientation = nn.Embedding(NUM_ORIENTATIONS, 8)
+        self.goal = nn.Embedding(len(GOAL_CATEGORIES), 8)
+        self.mlp = nn.Sequential(nn.Linear(width + 16, hidden), nn.ReLU(),
+                                 nn.Linear(hidden, hidden), nn.ReLU())
+        self.width = hidden
+
+    def forward(self, obs: torch.Tensor, orientation: torch.Tensor,
+                goal_category: torch.Tensor) -> torch.Tensor:
+        if obs.shape[-3:] != (self.in_channels, self.map_size, self.map_size):
+            raise ValueError(f"map observation of shape {tuple(obs.shape[-3:])}: this "
+                             f"network takes ({self.in_channels}, {self.map_size}, "
+                             f"{self.map_size}); check obs and mapping.map_size")
+        lead = obs.shape[:-3]
+        x = obs.reshape(-1, *obs.shape[-3:])
+        x = x.float() / 255.0 if x.dtype == torch.uint8 else x.float()
+        if self.pool > 1:
+            x = F.max_pool2d(x, self.pool)
+        feats = torch.cat([self.backbone(x), self.orientation(orientation.reshape(-1)),
+                           self.goal(goal_category.reshape(-1))], -1)
+        return self.mlp(feats).reshape(*lead, -1)

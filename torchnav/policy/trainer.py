@@ -1,0 +1,241 @@
+"""``PPOTrainer``: PPO training of a long-term-goal policy over the macro-step env.
+
+One iteration collects ``train.horizon`` goal steps from each of ``train.num_envs``
+envs with a TorchRL ``Collector`` (a ``MultiSyncCollector`` over ``train.workers``
+processes when > 1), every env starting a fresh episode (``reset_at_each_iter``; the
+default horizon of 20 goal steps x 25 low-level steps is one whole 500-step episode),
+then runs one :class:`~torchnav.policy.ppo_update.PPOUpdate`. It logs, at the number of
+high-level frames seen, the losses, the reward, SR / SPL of the episodes that finished
+and low-level env-steps per second, through a TorchRL logger (CSV by default, or
+TensorBoard), draws ``curve.png``, evaluates on ``train.eval_split`` every
+``train.eval_every`` iterations and at the end (0: never), and writes
+``checkpoint.pt`` atomically every ``train.checkpoint_every`` iterations and at the
+end (``policy.pt`` holds the network alone, for ``recipes/evaluate.py policy=rl``;
+``policy_init.pt`` the untrained one).
+
+Resuming (``resume=true``, same configuration) restores the weights, optimizer,
+schedule, RNG states and counters. With one worker the envs are reseeded from
+(``seed``, iteration) before each iteration, so a resumed run repeats the
+uninterrupted one exactly; worker processes are reseeded the same way when they are
+started, which makes a resumed multi-worker run deterministic but not identical.
+
+The recipe is ``recipes/train_ppo.py``; configuration: ``conf/train_ppo.yaml``.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+import time
+from pathlib import Path
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+from tensordict import TensorDictBase
+from torchrl.collectors import Collector, MultiSyncCollector
+from torchrl.record.loggers import CSVLogger
+from tqdm import tqdm
+
+from torchnav import keys
+from torchnav.eval.metrics import episode_metrics, summarize
+from torchnav.eval.results_store import config_diff
+from torchnav.eval.runner import objectnav_env, run_episodes, traces
+from torchnav.policy.actor_critic import ActorCritic, PolicySpec
+from torchnav.policy.checkpoint import read_checkpoint, rng_state, save_atomic, set_rng_state
+from torchnav.policy.learning_curve import prune_scalars, write_learning_curve
+from torchnav.policy.policy_env import policy_env
+from torchnav.policy.ppo_update import PPOSettings, PPOUpdate
+from torchnav.sim.scene_store import SceneStore
+
+LOGGERS = ("csv", "tensorboard")
+VOLATILE = ("resume", "progress", "threads")  # how a run is watched, not what it computes
+
+
+def policy_spec(cfg: DictConfig) -> PolicySpec:
+    """Return the network :class:`PolicySpec` a training / evaluation config names."""
+    net, act = cfg.network, cfg.action
+    vit = {k: net[k] for k in ("patches_per_side", "vit_layers", "vit_heads", "vit_width",
+                               "vit_mlp") if k in net}
+    extra = {"candidates": tuple(map(tuple, act.candidates))} if "candidates" in act else {}
+    return PolicySpec(obs=cfg.obs.name, action=act.name, network=net.name,
+                      map_size=cfg.mapping.map_size, pool=net.pool,
+                      num_frontiers=act.get("num_frontiers", 8), **extra, **vit)
+
+
+def navigation_options(cfg: DictConfig, macro_steps: int, max_steps: int) -> dict:
+    """Return the navigation_env keyword arguments of ``cfg``'s stages."""
+    return dict(detector=cfg.detector.name,
+                detector_options=OmegaConf.to_container(cfg.detector.options),
+                augment=cfg.mapping.augment, untrap=cfg.enhance.untrap,
+                dynamic_goal=cfg.enhance.dynamic_goal, remapping=cfg.enhance.remapping,
+                macro_steps=macro_steps, max_steps=max_steps, seed=cfg.seed)
+
+
+def episode_stats(batch: TensorDictBase) -> dict[str, float]:
+    """Return SR, SPL and count of the episodes that ended inside a collector batch."""
+    nxt = batch["next"]
+    done = nxt["done"].reshape(nxt.shape)
+    n = int(done.sum())
+    if not n:
+        return {"episodes": 0.0}
+    s = nxt[keys.SUCCESS][done].float()
+    ell, p = nxt[keys.START_DISTANCE][done], nxt[keys.PATH_LENGTH][done]
+    spl = s * ell / torch.maximum(p, ell).clamp_min(1e-6)
+    return {"episodes": float(n), "sr": float(s.mean()), "spl": float(spl.mean())}
+
+
+class PPOTrainer:
+    """Run (or resume) the training ``cfg`` describes; see the module doc."""
+
+    def __init__(self, cfg: DictConfig, store: SceneStore | None = None):
+        self.cfg, t = cfg, cfg.train
+        self.store = store  # shared scene cache of in-process envs (one worker, evaluation)
+        if t.num_envs % t.workers:
+            raise ValueError(f"train.num_envs={t.num_envs} must be a multiple of "
+                             f"train.workers={t.workers}")
+        if cfg.logger not in LOGGERS:
+            raise ValueError(f"logger={cfg.logger!r}; allowed: {list(LOGGERS)}")
+        self.out = Path(cfg.out_dir)
+        self.spec = policy_spec(cfg)
+        self.run_cfg = OmegaConf.to_container(cfg, resolve=True)
+        for k in VOLATILE:
+            self.run_cfg.pop(k, None)
+        self.run_cfg["train"].pop("total_frames")  # a run may be extended
+        self.frames_per_batch = t.num_envs * t.horizon
+        self.iterations = math.ceil(t.total_frames / self.frames_per_batch)
+        torch.manual_seed(cfg.seed)
+        self.ac = ActorCritic(self.spec, cfg.network.get("weights"))
+        self.update = PPOUpdate(self.ac, PPOSettings(**t.ppo), self.iterations)
+        self.iteration, self.frames, self.low_steps, self.wall = 0, 0, 0, 0.0
+        self.ckpt_path = self.out / "checkpoint.pt"
+        self._load_or_start()
+
+    # ------------------------------------------------------------------ state
+    def _load_or_start(self) -> None:
+        self.out.mkdir(parents=True, exist_ok=True)
+        saved = self.out / "config.json"
+        if self.ckpt_path.exists() and not self.cfg.resume:
+            raise ValueError(f"out_dir={str(self.out)!r} holds a training run: pass "
+                             "resume=true to continue it, or another out_dir")
+        if saved.exists():
+            old = json.loads(saved.read_text())
+            if old != self.run_cfg:
+                diff = "; ".join(config_diff(old, self.run_cfg))
+                raise ValueError(f"out_dir={str(self.out)!r} holds a run of another "
+                                 f"configuration ({diff}); use another out_dir")
+        saved.write_text(json.dumps(self.run_cfg, indent=1))
+        if self.cfg.resume and self.ckpt_path.exists():
+            ckpt = read_checkpoint(self.ckpt_path)
+            self.ac.load_state_dict(ckpt["model"])
+            self.update.load_state_dict(ckpt["update"])
+            self.iteration, self.frames = ckpt["iteration"], ckpt["frames"]
+            self.low_steps, self.wall = ckpt["low_steps"], ckpt["wall"]
+            self._rng = ckpt["rng"]
+        else:
+            self._rng = None
+            save_atomic(self._model(), self.out / "policy_init.pt")  # the "before" policy
+        prune_scalars(self.out / "logs", self.frames)
+
+    def _model(self) -> dict:
+        return {"spec": self.spec.as_dict(), "model": self.ac.state_dict()}
+
+    def _save(self) -> None:
+        model = self._model()
+        save_atomic({**model, "update": self.update.state_dict(), "rng": rng_state(),
+                     "iteration": self.iteration, "frames": self.frames,
+                     "low_steps": self.low_steps, "wall": self.wall,
+                     "config": self.run_cfg}, self.ckpt_path)
+        save_atomic(model, self.out / "policy.pt")
+
+    # ------------------------------------------------------------------ pieces
+    def _collector(self):
+        t, cfg = self.cfg.train, self.cfg
+        make_env = functools.partial(
+            policy_env, self.spec, t.split, t.num_envs // t.workers, cfg.reward.kind,
+            OmegaConf.to_container(cfg.reward.coefficients), num_scenes=t.num_scenes,
+            **navigation_options(cfg, t.macro_steps, t.max_steps))
+        common = dict(frames_per_batch=self.frames_per_batch, total_frames=-1,
+                      reset_at_each_iter=True, auto_register_policy_transforms=False)
+        if t.workers == 1:
+            return Collector(functools.partial(make_env, store=self.store), self.ac.policy,
+                             **common)
+        col = MultiSyncCollector([make_env] * t.workers, self.ac.policy, num_sub_threads=1,
+                                 **common)
+        col.set_seed(cfg.seed + 1000 * self.iteration)
+        return col
+
+    def _eval_env(self):
+        t = self.cfg.train
+        return policy_env(self.spec, t.eval_split, t.eval_num_envs, self.cfg.reward.kind,
+                          store=self.store,
+                          **navigation_options(self.cfg, t.macro_steps, t.max_steps))
+
+    def evaluate(self, env) -> dict[str, float]:
+        """Return SR / SPL (and the rest) of the current policy on the eval episodes."""
+        source = objectnav_env(env).source
+        source.seed(self.cfg.seed)
+        n = min(self.cfg.train.eval_episodes, len(source))
+        with torch.random.fork_rng():
+            torch.manual_seed(self.cfg.seed)
+            recs = run_episodes(env, self.ac.act, n, progress=False)
+        return {k: float(v) for k, v in summarize(episode_metrics(traces(recs))).items()
+                if not k.endswith("_ci")}
+
+    def _logger(self):
+        if self.cfg.logger == "tensorboard":
+            try:
+                from torchrl.record.loggers import TensorboardLogger
+                return TensorboardLogger("logs", str(self.out))
+            except ImportError as e:
+                raise ImportError("logger=tensorboard needs the tensorboard package: "
+                                  "pip install tensorboard") from e
+        return CSVLogger("logs", str(self.out))
+
+    # ------------------------------------------------------------------ loop
+    def run(self) -> dict[str, float]:
+        """Train to ``train.total_frames``; return the last evaluation's metrics."""
+        t = self.cfg.train
+        collector = self._collector()
+        eval_env = self._eval_env()
+        logger = self._logger()
+        if self._rng is not None:
+            set_rng_state(self._rng)
+        batches = iter(collector)
+        bar = tqdm(total=self.iterations, initial=self.iteration, desc="PPO iterations",
+                   disable=not self.cfg.progress)
+        last: dict[str, float] = {}
+        while self.iteration < self.iterations:
+            if t.workers == 1:
+                collector.env.set_seed(self.cfg.seed + 1000 * self.iteration)
+            t0 = time.perf_counter()
+            batch = next(batches)
+            t1 = time.perf_counter()
+            stats = self.update(batch)
+            collector.update_policy_weights_()
+            t2 = time.perf_counter()
+            low = int(batch["next", keys.MACRO_STEPS].sum())
+            self.iteration += 1
+            self.frames += batch.numel()
+            self.low_steps += low
+            self.wall += t2 - t0
+            stats.update({f"train_{k}": v for k, v in episode_stats(batch).items()})
+            stats.update(reward=float(batch["next", "reward"].mean()),
+                         env_steps_per_s=low / (t2 - t0), collect_s=t1 - t0,
+                         update_s=t2 - t1, low_level_steps=float(self.low_steps))
+            end = self.iteration == self.iterations
+            if t.eval_every and (end or self.iteration % t.eval_every == 0):
+                last = self.evaluate(eval_env)
+                stats.update({f"eval_{k}": v for k, v in last.items()})
+            for k, v in stats.items():
+                logger.log_scalar(k, v, step=self.frames)
+            if end or self.iteration % t.checkpoint_every == 0:
+                self._save()
+                write_learning_curve(self.out / "logs", self.out / "curve.png")
+            bar.set_postfix(reward=f"{stats['reward']:.3f}",
+                            steps_s=f"{stats['env_steps_per_s']:.0f}")
+            bar.update(1)
+        bar.close()
+        collector.shutdown()
+        return last
+
