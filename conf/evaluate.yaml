@@ -7,6 +7,7 @@ defaults:
   - enhance: all
   - eval: val_mini
   - _self_
+  - override hydra/job_logging: stdout  # no evaluate.log in the working directory
 
 seed: 0
 out_dir: outputs/eval/${eval.split}-${policy.name}-${detector.name}-${mapping.name}-${enhance.name}

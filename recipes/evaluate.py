@@ -3,6 +3,7 @@
     python recipes/evaluate.py                       # frontier + gt detector, val_mini
     python recipes/evaluate.py eval=val              # the full 1000-episode split
     python recipes/evaluate.py policy=corner enhance=no_untrap mapping=m480
+    python recipes/evaluate.py policy=rl policy.checkpoint=outputs/train/<run>/policy.pt
 
 Configuration: conf/evaluate.yaml and its groups. Results go to ``out_dir``:
 ``episodes.jsonl`` (one line per episode: id, category, metrics, steps, path length,
@@ -14,6 +15,7 @@ the same table; another configuration in the same ``out_dir`` is refused.
 from __future__ import annotations
 
 import csv
+import functools
 import json
 import time
 from collections import Counter
@@ -29,6 +31,10 @@ from torchnav.eval.results_store import ResultsStore
 from torchnav.eval.runner import iter_episodes, objectnav_env, traces
 from torchnav.eval.table import markdown_table
 from torchnav.nav.navigation_env import goal_policy, navigation_env
+from torchnav.policy.actor_critic import ActorCritic
+from torchnav.policy.checkpoint import load_actor_critic
+from torchnav.policy.policy_env import policy_env
+from torchnav.policy.trainer import navigation_options
 from torchnav.sim.scene_store import SceneStore
 from torchnav.viz.episode_video import EpisodeVideo
 
@@ -63,6 +69,18 @@ def write_summary(store: ResultsStore, name: str) -> str:
     return table + "\n\nepisode outcomes: " + ", ".join(f"{k} {v}" for k, v in failures.items())
 
 
+def rl_policy(cfg: DictConfig) -> ActorCritic:
+    """Return the trained actor-critic that ``policy=rl policy.checkpoint=...`` names."""
+    if not cfg.policy.checkpoint:
+        raise ValueError("policy=rl needs policy.checkpoint=<a policy.pt or checkpoint.pt "
+                         "written by recipes/train_ppo.py>")
+    ac = load_actor_critic(cfg.policy.checkpoint)
+    if ac.spec.map_size != cfg.mapping.map_size:
+        raise ValueError(f"mapping.map_size={cfg.mapping.map_size} but the checkpoint's "
+                         f"network takes map_size={ac.spec.map_size}: pick that mapping")
+    return ac.eval()
+
+
 def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> str:
     """Run (or resume) the evaluation ``cfg`` describes; return the printed report.
 
@@ -75,14 +93,15 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> str:
         run_cfg.pop(k)
     run_cfg["eval"].pop("num_episodes")  # a run may be extended
     results = ResultsStore(Path(cfg.out_dir), run_cfg)
-    env = navigation_env(e.split, num_envs=e.num_envs, map_size=cfg.mapping.map_size,
-                         detector=cfg.detector.name,
-                         detector_options=OmegaConf.to_container(cfg.detector.options),
-                         augment=cfg.mapping.augment, untrap=cfg.enhance.untrap,
-                         dynamic_goal=cfg.enhance.dynamic_goal,
-                         remapping=cfg.enhance.remapping, macro_steps=e.macro_steps,
-                         replan=e.replan, compile=e.compile, max_steps=e.max_steps,
-                         seed=cfg.seed, video=e.video, store=store)
+    nav = dict(navigation_options(cfg, e.macro_steps, e.max_steps), replan=e.replan,
+               compile=e.compile, video=e.video, store=store)
+    if cfg.policy.name == "rl":
+        ac = rl_policy(cfg)
+        env = policy_env(ac.spec, e.split, e.num_envs, **nav)
+        policy = functools.partial(ac.act, sample=cfg.policy.sample)
+    else:
+        env = navigation_env(e.split, e.num_envs, map_size=cfg.mapping.map_size, **nav)
+        policy = goal_policy(cfg.policy.name, cfg.mapping.map_size, cfg.seed)
     source = objectnav_env(env).source
     total = len(source) if e.num_episodes is None else int(e.num_episodes)
     if not 0 < total <= len(source):
@@ -91,7 +110,6 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> str:
     todo = total - len(results.done & set(range(total)))
     if results.done:
         print(f"resuming {results.dir}: {total - todo} of {total} episodes already done")
-    policy = goal_policy(cfg.policy.name, cfg.mapping.map_size, cfg.seed)
     t0, steps = time.perf_counter(), 0
     if todo:
         for rec in iter_episodes(env, policy, todo, progress=cfg.progress):

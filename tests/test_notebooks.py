@@ -1,5 +1,6 @@
 """The notebooks run: their code cells are executed in order in one namespace
-(nbformat/nbclient are not dependencies; the cells use no IPython magics)."""
+(nbformat/nbclient are not dependencies; the cells use no IPython magics), with
+``TINY = True`` set first (notebooks that train read it to stay short)."""
 
 import json
 from pathlib import Path
@@ -7,13 +8,18 @@ from pathlib import Path
 import pytest
 
 NOTEBOOKS = sorted((Path(__file__).parents[1] / "notebooks").glob("*.ipynb"))
+CHECKS = {  # what each notebook must have produced
+    "01_compose_a_chain.ipynb": lambda ns: ns["mapped_cells"](ns["gt"]),
+    "02_train_a_policy.ipynb": lambda ns: ns["report"]["episodes"] == 2 and len(
+        ns["history"]) == ns["ITERATIONS"] and ns["update"].scheduler.last_epoch == 2,
+}
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_notebook_runs(path):
     cells = json.loads(path.read_text())["cells"]
-    namespace: dict = {"__name__": "__notebook__"}
+    namespace: dict = {"__name__": "__notebook__", "TINY": True}
     for i, cell in enumerate(cells):
         if cell["cell_type"] == "code":
             exec(compile("".join(cell["source"]), f"{path.name}[{i}]", "exec"), namespace)
-    assert namespace["mapped_cells"](namespace["gt"])
+    assert CHECKS[path.name](namespace)

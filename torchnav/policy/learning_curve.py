@@ -2,7 +2,8 @@
 
 The CSV logger writes ``<log_dir>/scalars/<name>.csv`` (rows ``step,value``, step =
 high-level frames). :func:`write_learning_curve` draws the mean reward per goal
-step, the SR of training episodes that finished, and the evaluation SR and SPL.
+step, the SR of training episodes that finished (long series also as a running
+mean), and the evaluation SR and SPL.
 :func:`prune_scalars` drops rows past a checkpoint, so a resumed run logs no step twice.
 
 >>> import tempfile, pathlib
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+SMOOTH = 8  # iterations in the running mean drawn over long series
 CURVES = (("reward", "mean reward per goal step"), ("train_sr", "SR, training episodes"),
           ("eval_SR", "SR, evaluation"), ("eval_SPL", "SPL, evaluation"))
 
@@ -49,9 +51,15 @@ def write_learning_curve(log_dir: str | Path, path: str | Path) -> Path:
     fig, axes = plt.subplots(1, len(CURVES), figsize=(4 * len(CURVES), 3.2))
     for ax, (name, title) in zip(axes, CURVES, strict=True):
         rows = series.get(name, [])
-        if rows:
-            ax.plot([s for s, _ in rows], [v for _, v in rows], marker="." if len(rows) < 50
-                    else None)
+        steps, values = [s for s, _ in rows], [v for _, v in rows]
+        if len(rows) > 2 * SMOOTH:  # raw values thin, a running mean over SMOOTH on top
+            ax.plot(steps, values, lw=0.6, alpha=0.4)
+            run = [sum(values[max(0, i - SMOOTH + 1):i + 1]) / min(i + 1, SMOOTH)
+                   for i in range(len(values))]
+            ax.plot(steps, run, lw=2, label=f"mean of last {SMOOTH}")
+            ax.legend(fontsize=8)
+        elif rows:
+            ax.plot(steps, values, marker=".")
         ax.set_title(title, fontsize=10)
         ax.set_xlabel("high-level frames")
         ax.grid(alpha=0.3)

@@ -1,0 +1,13 @@
+# @package _global_
+# policy table row 1.
+# The study used its detector (RF-DETR for the supplementary rows); gt here, override
+# with detector=... . Test-time rows differ only in `enhance`: one trained policy
+# evaluates under each with recipes/evaluate.py policy=rl enhance=... .
+defaults:
+  - override /obs: standard
+  - override /action: discrete
+  - override /network: vit
+  - override /reward: type2
+  - override /enhance: all
+
+experiment_name: policy_standard_discrete_vit_type2

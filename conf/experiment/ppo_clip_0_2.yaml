@@ -1,0 +1,16 @@
+# @package _global_
+# PPO clipping ablation, epsilon = 0.2 (also the height ablation's obstacle-map row).
+# The study used its detector (RF-DETR for the supplementary rows); gt here, override
+# with detector=... . Test-time rows differ only in `enhance`: one trained policy
+# evaluates under each with recipes/evaluate.py policy=rl enhance=... .
+defaults:
+  - override /obs: standard
+  - override /action: continuous
+  - override /network: vit
+  - override /reward: type1
+  - override /enhance: all
+
+experiment_name: ppo_clip_0_2
+train:
+  ppo:
+    clip: 0.2

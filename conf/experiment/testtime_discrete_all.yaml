@@ -1,0 +1,13 @@
+# @package _global_
+# test-time table row 5: RL (discrete), all enhancements.
+# The study used its detector (RF-DETR for the supplementary rows); gt here, override
+# with detector=... . Test-time rows differ only in `enhance`: one trained policy
+# evaluates under each with recipes/evaluate.py policy=rl enhance=... .
+defaults:
+  - override /obs: compressed
+  - override /action: discrete
+  - override /network: vit
+  - override /reward: type2
+  - override /enhance: all
+
+experiment_name: testtime_discrete_all

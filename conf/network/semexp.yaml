@@ -1,0 +1,3 @@
+name: semexp  # SemExp's global-policy CNN (it max-pools 2x itself)
+pool: 1
+weights: null

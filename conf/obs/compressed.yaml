@@ -1,0 +1,1 @@
+name: compressed  # map_rgb: the map as one RGB image

@@ -1,0 +1,1 @@
+name: standard  # map_std: local 4 + pooled global 4 + 16 semantic channels

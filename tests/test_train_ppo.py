@@ -1,0 +1,117 @@
+"""recipes/train_ppo.py: experiment configs, resume, and evaluating the trained policy."""
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+from hydra.errors import MissingConfigException
+
+from torchnav import keys
+from torchnav.policy.actor_critic import ActorCritic
+from torchnav.policy.learning_curve import read_scalars
+from torchnav.policy.policy_env import policy_env
+from torchnav.policy.trainer import PPOTrainer, episode_stats, policy_spec
+
+ROOT = Path(__file__).resolve().parents[1]
+EXPERIMENTS = sorted(p.stem for p in (ROOT / "conf" / "experiment").glob("*.yaml"))
+TINY = ["network=semexp", "progress=false", "train.num_envs=2", "train.horizon=2",
+        "train.macro_steps=2", "train.max_steps=8", "train.num_scenes=1",
+        "train.eval_episodes=1", "train.eval_num_envs=1", "train.eval_every=100",
+        "train.ppo.minibatch=2", "train.ppo.lr=1e-3"]
+
+
+def _cfg(*overrides, name="train_ppo"):
+    with initialize_config_dir(str(ROOT / "conf"), version_base=None):
+        return compose(name, overrides=list(overrides))
+
+
+def test_every_study_row_has_an_experiment():
+    policy = [e for e in EXPERIMENTS if e.startswith("policy_")]
+    testtime = [e for e in EXPERIMENTS if e.startswith("testtime_")]
+    assert len(policy) == 5 and len(testtime) == 5
+    assert {"ppo_clip_0_2", "ppo_clip_0_001", "height_map", "height_obstacle_map"} <= set(
+        EXPERIMENTS)
+
+
+@pytest.mark.parametrize("name", EXPERIMENTS)
+def test_experiment_composes_and_builds_its_chain(name, store):
+    cfg = _cfg(f"experiment={name}")
+    spec = policy_spec(cfg)
+    parts = name.split("_")
+    if name.startswith("policy_"):  # policy_<obs>_<action>_<network>_<reward>
+        assert (spec.obs, spec.action, spec.network, cfg.reward.kind) == tuple(parts[1:])
+    if name == "ppo_clip_0_001":
+        assert cfg.train.ppo.clip == 0.001
+    if name.startswith("testtime_"):
+        assert cfg.enhance.name == name.split("_", 2)[2]
+    env = policy_env(spec, "val_mini", 1, cfg.reward.kind, macro_steps=2, store=store,
+                     untrap=cfg.enhance.untrap, dynamic_goal=cfg.enhance.dynamic_goal,
+                     remapping=cfg.enhance.remapping)
+    torch.manual_seed(0)
+    td = ActorCritic(spec).act(env.reset())
+    assert env.full_action_spec[spec.action_key].is_in(td[spec.action_key])
+    assert env.step(td)["next", "reward"].shape == (1, 1)
+
+
+def test_unknown_experiment_names_the_group():
+    with pytest.raises(MissingConfigException, match="experiment"):
+        _cfg("experiment=no_such_row")
+
+
+def test_episode_stats_of_a_batch():
+    from tensordict import TensorDict
+    done = torch.tensor([[False, True], [True, False]])
+    nxt = TensorDict({"done": done[..., None], keys.SUCCESS: torch.tensor([[0, 1], [0, 0]]).bool(),
+                      keys.START_DISTANCE: torch.tensor([[1.0, 2.0], [3.0, 1.0]]),
+                      keys.PATH_LENGTH: torch.tensor([[9.0, 4.0], [5.0, 1.0]])}, [2, 2])
+    stats = episode_stats(TensorDict({"next": nxt}, [2, 2]))
+    assert stats == {"episodes": 2.0, "sr": 0.5, "spl": pytest.approx(0.25)}
+
+
+def test_resume_repeats_the_uninterrupted_run(tmp_path, store):
+    full = PPOTrainer(_cfg(*TINY, "train.total_frames=8", f"out_dir={tmp_path / 'a'}"), store)
+    full.run()
+    part = tmp_path / "b"
+    PPOTrainer(_cfg(*TINY, "train.total_frames=4", f"out_dir={part}"), store).run()
+    with pytest.raises(ValueError, match="resume=true"):
+        PPOTrainer(_cfg(*TINY, "train.total_frames=8", f"out_dir={part}"), store)
+    resumed = PPOTrainer(_cfg(*TINY, "train.total_frames=8", "resume=true",
+                              f"out_dir={part}"), store)
+    assert (resumed.iteration, resumed.frames) == (1, 4)
+    resumed.run()
+    assert (resumed.iteration, resumed.frames) == (2, 8)
+    a = torch.load(tmp_path / "a" / "policy.pt")["model"]
+    b = torch.load(part / "policy.pt")["model"]
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    la, lb = read_scalars(tmp_path / "a" / "logs"), read_scalars(part / "logs")
+    for name in ("reward", "loss_objective", "low_level_steps"):
+        assert la[name] == lb[name] and [s for s, _ in la[name]] == [4, 8]
+    assert (part / "curve.png").stat().st_size > 0
+    with pytest.raises(ValueError, match="train.ppo.clip"):
+        PPOTrainer(_cfg(*TINY, "train.total_frames=8", "resume=true", "train.ppo.clip=0.1",
+                        f"out_dir={part}"), store)
+
+
+def test_trained_policy_evaluates_with_the_evaluate_recipe(tmp_path, store):
+    out = tmp_path / "run"
+    PPOTrainer(_cfg(*TINY, "action=discrete", "train.total_frames=4", f"out_dir={out}"),
+               store).run()
+    spec = importlib.util.spec_from_file_location("evaluate", ROOT / "recipes" / "evaluate.py")
+    evaluate = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(evaluate)
+    cfg = _cfg("policy=rl", f"policy.checkpoint={out / 'policy.pt'}", f"out_dir={tmp_path}/ev",
+               "progress=false", "eval.num_envs=2", "eval.num_episodes=2", "eval.max_steps=20",
+               "eval.macro_steps=5", name="evaluate")
+    report = evaluate.evaluate(cfg, store)
+    assert "rl / gt / m240 / all / val_mini | 2 |" in report
+    rows = [json.loads(x) for x in (tmp_path / "ev" / "episodes.jsonl").read_text().split("\n")
+            if x]
+    assert len(rows) == 2
+    with pytest.raises(ValueError, match="policy.checkpoint"):
+        evaluate.evaluate(_cfg("policy=rl", f"out_dir={tmp_path}/ev2", name="evaluate"), store)
+    with pytest.raises(ValueError, match="map_size"):
+        evaluate.evaluate(_cfg("policy=rl", f"policy.checkpoint={out / 'policy.pt'}",
+                               "mapping=m480", f"out_dir={tmp_path}/ev3", name="evaluate"), store)
