@@ -33,8 +33,8 @@ from torchnav.eval.table import markdown_table
 from torchnav.nav.navigation_env import goal_policy, navigation_env
 from torchnav.policy.actor_critic import ActorCritic
 from torchnav.policy.checkpoint import load_actor_critic
+from torchnav.policy.config_objects import navigation_options
 from torchnav.policy.policy_env import policy_env
-from torchnav.policy.trainer import navigation_options
 from torchnav.sim.scene_store import SceneStore
 from torchnav.viz.episode_video import EpisodeVideo
 

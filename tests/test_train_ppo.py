@@ -11,9 +11,10 @@ from hydra.errors import MissingConfigException
 
 from torchnav import keys
 from torchnav.policy.actor_critic import ActorCritic
+from torchnav.policy.config_objects import policy_spec
 from torchnav.policy.learning_curve import read_scalars
 from torchnav.policy.policy_env import policy_env
-from torchnav.policy.trainer import PPOTrainer, episode_stats, policy_spec
+from torchnav.policy.trainer import PPOTrainer, episode_stats
 
 ROOT = Path(__file__).resolve().parents[1]
 EXPERIMENTS = sorted(p.stem for p in (ROOT / "conf" / "experiment").glob("*.yaml"))

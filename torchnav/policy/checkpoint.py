@@ -68,8 +68,6 @@ def load_actor_critic(path: str | Path, expect: PolicySpec | None = None) -> Act
             got = ", ".join(f"{k}={ckpt['spec'].get(k)!r} (asked {getattr(expect, k)!r})"
                             for k in bad)
             raise ValueError(f"checkpoint={str(path)!r} holds another network: {got}")
-    spec = PolicySpec(**{**ckpt["spec"], "candidates": tuple(map(tuple,
-                                                                 ckpt["spec"]["candidates"]))})
-    ac = ActorCritic(spec)
+    ac = ActorCritic(PolicySpec(**ckpt["spec"]))  # the spec makes candidates tuples again
     ac.load_state_dict(ckpt["model"])
     return ac

@@ -41,8 +41,9 @@ from torchnav import keys
 from torchnav.eval.metrics import episode_metrics, summarize
 from torchnav.eval.results_store import config_diff
 from torchnav.eval.runner import objectnav_env, run_episodes, traces
-from torchnav.policy.actor_critic import ActorCritic, PolicySpec
+from torchnav.policy.actor_critic import ActorCritic
 from torchnav.policy.checkpoint import read_checkpoint, rng_state, save_atomic, set_rng_state
+from torchnav.policy.config_objects import navigation_options, policy_spec
 from torchnav.policy.learning_curve import prune_scalars, write_learning_curve
 from torchnav.policy.policy_env import policy_env
 from torchnav.policy.ppo_update import PPOSettings, PPOUpdate
@@ -50,26 +51,6 @@ from torchnav.sim.scene_store import SceneStore
 
 LOGGERS = ("csv", "tensorboard")
 VOLATILE = ("resume", "progress", "threads")  # how a run is watched, not what it computes
-
-
-def policy_spec(cfg: DictConfig) -> PolicySpec:
-    """Return the network :class:`PolicySpec` a training / evaluation config names."""
-    net, act = cfg.network, cfg.action
-    vit = {k: net[k] for k in ("patches_per_side", "vit_layers", "vit_heads", "vit_width",
-                               "vit_mlp") if k in net}
-    extra = {"candidates": tuple(map(tuple, act.candidates))} if "candidates" in act else {}
-    return PolicySpec(obs=cfg.obs.name, action=act.name, network=net.name,
-                      map_size=cfg.mapping.map_size, pool=net.pool,
-                      num_frontiers=act.get("num_frontiers", 8), **extra, **vit)
-
-
-def navigation_options(cfg: DictConfig, macro_steps: int, max_steps: int) -> dict:
-    """Return the navigation_env keyword arguments of ``cfg``'s stages."""
-    return dict(detector=cfg.detector.name,
-                detector_options=OmegaConf.to_container(cfg.detector.options),
-                augment=cfg.mapping.augment, untrap=cfg.enhance.untrap,
-                dynamic_goal=cfg.enhance.dynamic_goal, remapping=cfg.enhance.remapping,
-                macro_steps=macro_steps, max_steps=max_steps, seed=cfg.seed)
 
 
 def episode_stats(batch: TensorDictBase) -> dict[str, float]:
