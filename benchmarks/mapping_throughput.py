@@ -5,9 +5,9 @@
 
 Frames (depth, ground-truth semantics, pose) are rendered once from 16 envs walking
 randomly in val houses at 160x120; the timed loop feeds them to ``SemanticMap._call``
-only, at B in {1, 16}, M in {240, 480}, augmentation off and on (every piece). The
-load average is printed with the table: the machine is shared, and a busy second core
-slows two-thread runs by up to 10x, so the default is one torch thread.
+only, at B in {1, 16}, M in {240, 480}, augmentation off and on (every piece), with
+1 and 2 torch threads. The load average is printed with the table: the machine is
+shared, and a busy second core slows two-thread runs by up to 10x.
 """
 
 from __future__ import annotations
@@ -59,21 +59,22 @@ def rate(frames: list, batch: int, size: int, augment: bool, reps: int) -> float
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--threads", default="1,2", help="comma-separated torch thread counts")
     args = ap.parse_args()
-    torch.set_num_threads(args.threads)
     frames = record(16, 10 if args.quick else 25)
-    rows = ["| B | M | augment | env-steps/s | ms per batch step |", "|---|---|---|---|---|"]
-    for batch in (1, 16):
-        for size in (240, 480):
-            for augment in (False, True):
-                r = rate(frames, batch, size, augment, 1 if args.quick else 2)
-                rows.append(f"| {batch} | {size} | {'on' if augment else 'off'} | {r:.0f} | "
-                            f"{1e3 * batch / r:.1f} |")
-                print(rows[-1], flush=True)
+    rows = ["| threads | B | M | augment | env-steps/s | ms per batch step |",
+            "|---|---|---|---|---|---|"]
+    for threads in map(int, args.threads.split(",")):
+        torch.set_num_threads(threads)
+        for batch in (1, 16):
+            for size in (240, 480):
+                for augment in (False, True):
+                    r = rate(frames, batch, size, augment, 1 if args.quick else 2)
+                    rows.append(f"| {threads} | {batch} | {size} | {'on' if augment else 'off'} "
+                                f"| {r:.0f} | {1e3 * batch / r:.1f} |")
+                    print(rows[-1], flush=True)
     head = (f"SemanticMap throughput, 160x120 frames, {platform.processor() or 'cpu'}, "
-            f"torch {torch.__version__}, {args.threads} thread(s), load average "
-            f"{os.getloadavg()[0]:.1f} at the end")
+            f"torch {torch.__version__}, load average {os.getloadavg()[0]:.1f} at the end")
     text = "\n".join([head, "", *rows, ""])
     print("\n" + text)
     RESULTS.parent.mkdir(exist_ok=True)

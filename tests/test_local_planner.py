@@ -59,6 +59,23 @@ def test_distance_fields_equal_a_reference_dijkstra():
     assert np.isinf(field[2]).all()
 
 
+def test_limited_distance_fields_are_exact_up_to_the_limit():
+    gen = torch.Generator().manual_seed(1)
+    trav = torch.rand(2, 30, 30, generator=gen) > 0.25
+    goal = torch.zeros(2, 30, 30, dtype=torch.bool)
+    goal[0, 3, 4] = goal[1, 20, 25] = True
+    full = distance_fields(trav, goal, resolution=1.0)
+    limit = torch.tensor([6.0, 12.0])
+    part = distance_fields(trav, goal, resolution=1.0, limit=limit)
+    for i in range(2):
+        near = full[i] <= limit[i]
+        assert near.sum() > 10 and (~near & full[i].isfinite()).sum() > 10
+        assert torch.equal(part[i][near], full[i][near])
+        assert part[i][~near].isinf().all()
+    with pytest.raises(ValueError, match="limit"):
+        distance_fields(trav, goal, limit=torch.ones(3))
+
+
 def test_distance_fields_reject_bad_shapes():
     with pytest.raises(ValueError, match="traversable"):
         grid = torch.ones(2, 4, 5, dtype=torch.bool)

@@ -46,6 +46,23 @@ def test_wall_lands_on_the_right_cells(yaw):
     assert local[EXPLORED].sum() >= local[OBSTACLE].sum()
 
 
+def test_points_off_the_global_map_are_dropped_not_wrapped():
+    # the agent stands 1 m inside the global map's west edge and looks west at a wall
+    # 2 m away: every point falls off the map, none may land anywhere else
+    sm = SemanticMap(map_size=240, camera=CAM)
+    start = torch.tensor([[0.0, 0.0, 0.0]])
+    sm._reset(None, _frame(start, depth=0.0))
+    x_edge = float(sm.origin[0, 0])
+    pose = torch.tensor([[x_edge + 1.0, 0.0, math.pi]])
+    sm._call(_frame(pose))
+    assert sm.glob[0, OBSTACLE].sum() == 0 and sm.pooled[0, OBSTACLE].sum() == 0
+    assert sm.local[0, OBSTACLE].sum() == 0
+    # facing east instead, the same wall is mapped 2 m ahead
+    sm._call(_frame(torch.tensor([[x_edge + 1.0, 0.0, 0.0]])))
+    cols = sm.glob[0, OBSTACLE].nonzero()[:, 1]
+    assert len(cols) > 10 and bool(((cols - 60).abs() <= 1).all())
+
+
 def test_invalid_depth_is_not_an_obstacle():
     pose = torch.tensor([[0.0, 0.0, 0.0]] * 4)
     depth = torch.tensor([0.0, float("nan"), float("inf"), CAM.max_depth])

@@ -23,7 +23,9 @@ Euclidean distance to the agent plus its field value, minus the slack, is below 
 agent's field value). Blocking a cell off every shortest path leaves the agent's
 distance and best short-term goal unchanged, so the lazy planner takes the same
 steps as ``replan="always"`` up to the slack; ``tests/test_local_planner.py`` checks
-the path lengths agree within 5%.
+the path lengths agree within 5%. Each search also stops a little beyond the agent
+(``horizon_factor`` x its straight-line distance to the goal + ``horizon_margin``):
+cells farther from the goal than the agent cannot change its next step.
 
 Writes ``action`` (inverse) and, after the step, ``goal_distance``: the planned map
 distance (m) from the agent to its goal cells (inf if unreachable).
@@ -74,7 +76,8 @@ class LocalPlanner(Transform):
                  goal_dilation: float = 0.5, stg_radius: float = 0.25,
                  stop_distance: float = 0.25, turn_threshold_deg: float = 15.0,
                  collision_threshold: float = 0.20, replan: str = "lazy",
-                 slack: float = 0.05):
+                 slack: float = 0.05, horizon_factor: float = 1.5,
+                 horizon_margin: float = 2.0):
         if replan not in REPLAN:
             raise ValueError(f"replan={replan!r}; allowed: {list(REPLAN)}")
         super().__init__(in_keys=[keys.LOCAL_MAP, keys.MAP_ORIGIN, keys.POSE, keys.GOAL_WORLD],
@@ -84,6 +87,7 @@ class LocalPlanner(Transform):
         self.goal_r = round(goal_dilation / resolution)
         self.stg_r = max(1, round(stg_radius / resolution))
         self.stop_distance, self.slack = stop_distance, slack
+        self.horizon_factor, self.horizon_margin = horizon_factor, horizon_margin
         self.turn = math.radians(turn_threshold_deg)
         self.collision_threshold = collision_threshold
         self.replan = replan
@@ -105,6 +109,7 @@ class LocalPlanner(Transform):
         s["last_action"] = torch.zeros(b, dtype=torch.long, device=device)
         s["col_width"] = torch.ones(b, dtype=torch.long, device=device)
         s["distance"] = torch.full((b,), math.inf, device=device)
+        s["limit"] = torch.full((b,), math.inf, device=device)  # of each field's search
 
     def reset_envs(self, mask: torch.Tensor) -> None:
         """Forget plans, collisions and the last move of the envs in ``mask`` (B,)."""
@@ -209,8 +214,32 @@ class LocalPlanner(Transform):
         freed = changed & trav
         near_freed = freed & (through - 2 * self.res <= d_here[:, None, None] + self.slack)
         stale = ((goal != s["goal_cells"]).flatten(1).any(1) | moved
-                 | ~torch.isfinite(d_here))
+                 | ~torch.isfinite(d_here) | (d_here + self.slack + 2 * self.res > s["limit"]))
         return stale | (risky | near_freed).flatten(1).any(1)
+
+    def _plan(self, trav: torch.Tensor, goal: torch.Tensor, here: torch.Tensor
+              ) -> tuple[torch.Tensor, torch.Tensor]:
+        """Return the distance fields (R, M, M) of ``goal`` over ``trav`` and the limit
+        (R,) up to which each is exact.
+
+        Only cells nearer the goal than the agent matter (the short-term goal, the lazy
+        test), so the search stops at ``horizon_factor`` x the straight-line distance
+        from the agent to its nearest goal cell + ``horizon_margin``; a grid whose agent
+        lies beyond that (or too near it for the lazy test) is solved again in full.
+        """
+        m = trav.shape[-1]
+        idx = torch.arange(m, device=trav.device, dtype=torch.float32)
+        sq = (idx[None, :, None] - here[:, 0, None, None]).square() \
+            + (idx[None, None, :] - here[:, 1, None, None]).square()
+        straight = torch.where(goal, sq, math.inf).flatten(1).amin(1).sqrt() * self.res
+        limit = straight * self.horizon_factor + self.horizon_margin
+        field = distance_fields(trav, goal, self.res, limit)
+        rows = torch.arange(trav.shape[0], device=trav.device)
+        short = ~(field[rows, here[:, 0], here[:, 1]] + self.slack + 2 * self.res <= limit)
+        if bool(short.any()):
+            field[short] = distance_fields(trav[short], goal[short], self.res)
+            limit = torch.where(short, math.inf, limit)
+        return field, limit
 
     def _inv_call(self, td: TensorDictBase) -> TensorDictBase:
         lm, origin, pose = td[keys.LOCAL_MAP], td[keys.MAP_ORIGIN], td[keys.POSE]
@@ -232,8 +261,7 @@ class LocalPlanner(Transform):
         goal, found = self._goal_cells(lm, td[keys.GOAL_CATEGORY], goal_rc)
         need = self._needs_plan(trav, goal, here, moved)
         if bool(need.any()):
-            fresh = distance_fields(trav[need], goal[need], self.res)
-            s["field"][need] = fresh
+            s["field"][need], s["limit"][need] = self._plan(trav[need], goal[need], here[need])
             s["trav"][need] = trav[need]
             s["goal_cells"][need] = goal[need]
             self.replans += int(need.sum())

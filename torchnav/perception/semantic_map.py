@@ -14,8 +14,10 @@ of the window, and at B = 16, M = 240 a float32 copy alone costs 19 ms.
 
 Each frame writes only the cells its points hit, into the global map, the window and
 the pooled map at once (the window is gathered from the global map only when it
-moves), so a step costs O(pixels), not O(map). Per-cell point counts for the
-thresholds use a scratch buffer whose touched entries are zeroed after use.
+moves), so a step costs O(pixels), not O(map). Each map has a one-cell border that
+nothing reads: points off a map, invalid or masked out are clamped or sent there, so
+a write needs no bounds test. Per-cell point counts for the thresholds use a scratch
+buffer around the agent whose touched entries are zeroed after use.
 
 Options: ``augment`` (``True`` or a :class:`~torchnav.perception.map_augment.MapAugment`)
 switches on the augmentation pieces described in ``map_augment``; with ``stairs`` on,
@@ -53,7 +55,7 @@ from torchnav.perception.map_augment import (
     remove_small_blobs,
     stair_points,
 )
-from torchnav.perception.projection import camera_points
+from torchnav.perception.projection import cell_points
 from torchnav.reset_mask import reset_mask
 from torchnav.sim.camera import Camera
 
@@ -64,9 +66,20 @@ STAIRS = NUM_MAP_CHANNELS  # extra state channel when augment.stairs is on
 
 
 class _Cells(NamedTuple):
-    g: torch.Tensor  # flat index into the global map at channel 0, -1 outside
-    l: torch.Tensor  # ... into the window
-    p: torch.Tensor  # ... into the pooled map
+    """Flat channel-0 indices of points in the padded global map, window and pooled map;
+    a point off a map (or masked out) indexes a border cell, which is never read."""
+
+    g: torch.Tensor
+    l: torch.Tensor
+    p: torch.Tensor
+
+    def masked(self, ok: torch.Tensor) -> _Cells:
+        """Return the indices with the points outside ``ok`` moved to a border cell."""
+        return _Cells(self.g * ok, self.l * ok, self.p * ok)
+
+    def take(self, points: torch.Tensor) -> _Cells:
+        """Return the indices of the points numbered ``points`` (flat over the batch)."""
+        return _Cells(*(t.reshape(-1)[points] for t in self))
 
 
 class SemanticMap(Transform):
@@ -104,21 +117,26 @@ class SemanticMap(Transform):
         if self._b == b and self.glob.device == device:
             return
         self._b, m, c, g = b, self.m, self.channels, 2 * self.m
+        gp, mp = g + 2, m + 2  # one border cell around each map
         u8 = dict(dtype=torch.uint8, device=device)
-        # flat storages with one trailing "trash" slot: masked-out points write there
-        self._g = torch.zeros(b * c * g * g + 1, **u8)
-        self._l = torch.zeros(b * c * m * m + 1, **u8)
-        self._p = torch.zeros(b * NUM_POOLED * m * m + 1, **u8)
-        self.glob = self._g[:-1].view(b, c, g, g)
-        self.local = self._l[:-1].view(b, c, m, m)
-        self.pooled = self._p[:-1].view(b, NUM_POOLED, m, m)
+        self._g = torch.zeros(b * c * gp * gp, **u8)
+        self._l = torch.zeros(b * c * mp * mp, **u8)
+        self._p = torch.zeros(b * NUM_POOLED * mp * mp, **u8)
+        self.glob = self._g.view(b, c, gp, gp)[..., 1:-1, 1:-1]
+        self.local = self._l.view(b, c, mp, mp)[..., 1:-1, 1:-1]
+        self.pooled = self._p.view(b, NUM_POOLED, mp, mp)[..., 1:-1, 1:-1]
+        self._env = env = torch.arange(b, device=device)[:, None]
+        self._base = _Cells(env * (c * gp * gp), env * (c * mp * mp),
+                            env * (NUM_POOLED * mp * mp))
         if self.height:
-            self._hg = torch.zeros(b * g * g + 1, device=device)
-            self._hl = torch.zeros(b * m * m + 1, device=device)
-            self._hp = torch.zeros(b * m * m + 1, device=device)
+            self._hg = torch.zeros(b * gp * gp, device=device)
+            self._hl = torch.zeros(b * mp * mp, device=device)
+            self._hp = torch.zeros(b * mp * mp, device=device)
         w = 2 * self.span
-        self._counts = torch.zeros(b * (NUM_SEMANTIC_CHANNELS + 1) * w * w + 1,
-                                   dtype=torch.int32, device=device)
+        # per-cell point counts around the agent: 16 labels, then the floor
+        self._near_plane = w * w
+        self._counts = torch.zeros(b * (NUM_SEMANTIC_CHANNELS + 1) * w * w, dtype=torch.int32,
+                                   device=device)
         self.origin = torch.zeros(b, 2, device=device)  # world xy of global cell (0, 0)
         self.window = torch.zeros(b, 2, dtype=torch.long, device=device)  # row, col
         self.steps = torch.zeros(b, dtype=torch.long, device=device)
@@ -128,125 +146,140 @@ class SemanticMap(Transform):
         return torch.floor((xy - self.origin) / self.res).long().flip(-1)  # (row, col)
 
     # ------------------------------------------------------------------ writes
-    def _cells(self, b: torch.Tensor, row: torch.Tensor, col: torch.Tensor) -> _Cells:
-        """Return the flat channel-0 indices of cells (row, col) of envs ``b`` in the
-        global map, the window and the pooled map (the trash slot where outside)."""
-        m, g, c = self.m, 2 * self.m, self.channels
-        in_g = (row >= 0) & (row < g) & (col >= 0) & (col < g)
-        shape = (-1,) + (1,) * (row.dim() - 1)  # window offsets broadcast over points
-        lr = row - self.window[:, 0].reshape(shape)
-        lc = col - self.window[:, 1].reshape(shape)
-        in_l = in_g & (lr >= 0) & (lr < m) & (lc >= 0) & (lc < m)
-        return _Cells(torch.where(in_g, (b * c * g + row) * g + col, -1),
-                      torch.where(in_l, (b * c * m + lr) * m + lc, -1),
-                      torch.where(in_g, (b * NUM_POOLED * m + row // 2) * m + col // 2, -1))
-
-    def _put(self, cells: _Cells, ch, ok: torch.Tensor, value: int, pool: bool = True) -> None:
-        """Write ``value`` at channel ``ch`` of ``cells`` where ``ok``, in the global map,
-        the window and (if ``pool``) the pooled map."""
+    def _cells(self, row: torch.Tensor, col: torch.Tensor) -> _Cells:
+        """Return the indices of global cells (``row``, ``col``) (B, ...) in the three maps;
+        fractional cells are floored, cells off a map land on its border."""
         m, g = self.m, 2 * self.m
-        v = torch.tensor(value, dtype=torch.uint8, device=ok.device)
-        for flat, base, plane in ((self._g, cells.g, g * g), (self._l, cells.l, m * m),
-                                  (self._p, cells.p, m * m))[:3 if pool else 2]:
-            put = ok & (base >= 0)
-            flat.index_put_((torch.where(put, base + ch * plane, flat.numel() - 1).view(-1),), v)
+        shape = (-1,) + (1,) * (row.dim() - 1)
+        row = (row + 1).clamp_(0, g + 1).floor_()  # padded rows: the border is 0 and g + 1
+        col = (col + 1).clamp_(0, g + 1).floor_()
+        wr, wc = (self.window + 0.0).unbind(-1)
+        lr = (row - wr.view(shape)).clamp_(0, m + 1)
+        lc = (col - wc.view(shape)).clamp_(0, m + 1)
+        pr, pc = (row + 1).mul_(0.5).floor_(), (col + 1).mul_(0.5).floor_()
+        flat = (torch.add(col, row, alpha=g + 2), torch.add(lc, lr, alpha=m + 2),
+                torch.add(pc, pr, alpha=m + 2))
+        base = self._base
+        return _Cells(*(f.long() + b.view(shape) for f, b in zip(flat, base, strict=True)))
 
-    def _repool(self, cells: _Cells, b: torch.Tensor, row: torch.Tensor, col: torch.Tensor,
-                ok: torch.Tensor) -> None:
-        """Recompute obstacle cells of the pooled map over ``cells`` from their 2x2
-        children in the global map."""
-        g, c = 2 * self.m, self.channels
-        top = (b * c * g + row // 2 * 2) * g + col // 2 * 2
-        kids = torch.stack([top, top + 1, top + g, top + g + 1])
-        put = ok & (cells.p >= 0)
-        val = self._g[torch.where(put, kids, 0)].amax(0)
-        self._p[torch.where(put, cells.p, self._p.numel() - 1)] = val
+    def _put(self, cells: _Cells, ch: int | torch.Tensor, value: int,
+             ok: torch.Tensor | None = None, pool: bool = True) -> None:
+        """Set channel ``ch`` (an int, or one per point) of ``cells`` to ``value`` (0 or 1)
+        where ``ok`` (everywhere if None) in the global map, the window and (if ``pool``)
+        the pooled map. A masked write is a max (min for 0) with the mask as a 0/1
+        source, so points outside ``ok`` write what is already there."""
+        m, g = self.m, 2 * self.m
+        n = cells.g.numel()
+        if ok is None:
+            src = torch.full((n,), value, dtype=torch.uint8, device=cells.g.device)
+        else:
+            src = (ok if value else ~ok).reshape(-1).view(torch.uint8)
+        for flat, idx, plane in ((self._g, cells.g, (g + 2) ** 2), (self._l, cells.l, (m + 2) ** 2),
+                                 (self._p, cells.p, (m + 2) ** 2))[:3 if pool else 2]:
+            if isinstance(ch, torch.Tensor):
+                idx, ch_ = torch.add(idx, ch, alpha=plane), 0
+            else:
+                ch_ = ch
+            if ok is None:
+                flat[ch_ * plane:].put_(idx.reshape(-1), src)
+            else:
+                flat[ch_ * plane:].scatter_reduce_(0, idx.reshape(-1), src,
+                                                   "amax" if value else "amin")
 
-    def _reach(self, key: torch.Tensor, ok: torch.Tensor, threshold: int) -> torch.Tensor:
-        """Return ``ok`` & (number of ok points sharing ``key`` >= threshold)."""
-        key = torch.where(ok, key, self._counts.numel() - 1)
-        key = key.view(-1)
+    def _repool(self, cells: _Cells) -> None:
+        """Recompute the pooled obstacle cells at ``cells`` from their 2x2 children in the
+        global map (the trash cell reads border cells)."""
+        g, gp, mp = 2 * self.m, 2 * self.m + 2, self.m + 2
+        env, pos = cells.p // (NUM_POOLED * mp * mp), cells.p % (NUM_POOLED * mp * mp)
+        top = (env * (self.channels * gp) + (2 * (pos // mp) - 1).clamp(0, g)) * gp \
+            + (2 * (pos % mp) - 1).clamp(0, g)
+        val = torch.maximum(self._g[top].maximum(self._g[top + 1]),
+                            self._g[top + gp].maximum(self._g[top + gp + 1]))
+        self._p[cells.p] = val
+
+    def _near(self, points: torch.Tensor, row: torch.Tensor, col: torch.Tensor,
+              here: torch.Tensor) -> torch.Tensor:
+        """Return the count-buffer keys (label plane 0) of the points numbered ``points``
+        (flat over the batch) of fractional global cells ``row``, ``col`` (B, N): their
+        cell in a square of ``2 span`` cells centred on the agent's cell ``here``."""
+        w, n = 2 * self.span, row.shape[1]
+        env = points // n
+        corner = (here[env] - self.span).float()
+        wr = (row.view(-1)[points] - corner[:, 0]).clamp_(0, w - 1).floor_()
+        wc = (col.view(-1)[points] - corner[:, 1]).clamp_(0, w - 1).floor_()
+        return torch.add(wc, wr, alpha=w).long() + env * ((NUM_SEMANTIC_CHANNELS + 1) * w * w)
+
+    def _reach(self, key: torch.Tensor, threshold: int) -> torch.Tensor:
+        """Return, per point, whether at least ``threshold`` points share its ``key``."""
         self._counts.index_add_(0, key, torch.ones_like(key, dtype=torch.int32))
         hit = self._counts[key] >= threshold
         self._counts[key] = 0
-        return ok & hit.view(ok.shape)
+        return hit
 
-    def _heights(self, cells: _Cells, b: torch.Tensor, h: torch.Tensor, ok: torch.Tensor
-                 ) -> None:
-        """Raise the (one-channel) height planes over ``cells`` of envs ``b`` to ``h``."""
-        m, g = self.m, 2 * self.m
-        h = h.clamp_min(0.0)
-        for flat, base, extra in ((self._hg, cells.g, (self.channels - 1) * g * g),
-                                  (self._hl, cells.l, (self.channels - 1) * m * m),
-                                  (self._hp, cells.p, (NUM_POOLED - 1) * m * m)):
-            idx = torch.where(ok & (base >= 0), base - b * extra, flat.numel() - 1)
-            flat.scatter_reduce_(0, idx.view(-1), h.reshape(-1), "amax")
+    def _heights(self, cells: _Cells, h: torch.Tensor, ok: torch.Tensor) -> None:
+        """Raise the (one-channel) height planes at ``cells`` to ``h`` where ``ok``."""
+        h = h.clamp_min(0.0).view(-1)
+        for flat, idx, base, nch in ((self._hg, cells.g, self._base.g, self.channels),
+                                     (self._hl, cells.l, self._base.l, self.channels),
+                                     (self._hp, cells.p, self._base.p, NUM_POOLED)):
+            flat.scatter_reduce_(0, ((idx - base + base // nch) * ok).view(-1), h, "amax")
 
     # ------------------------------------------------------------------ update
     def _frame(self, td: TensorDictBase) -> None:
         """Write one frame's observations into the maps."""
         depth, sem, pose = td[keys.DEPTH], td[self.semantic_key], td[keys.POSE]
-        b, dev = pose.shape[0], pose.device
-        pts, valid = camera_points(depth, pose, self.camera)
-        pts, valid = pts.view(b, -1, 3), valid.view(b, -1)
-        env = torch.arange(b, device=dev)[:, None]
-        row = torch.floor((pts[..., 1] - self.origin[:, 1:]) / self.res).long()
-        col = torch.floor((pts[..., 0] - self.origin[:, :1]) / self.res).long()
-        h = pts[..., 2]
+        b = pose.shape[0]
+        row, col, h, valid = (t.view(b, -1) for t in
+                              cell_points(depth, pose, self.camera, self.origin, self.res))
         here = self._cell(pose[:, :2])
+        cells = self._cells(row, col)  # invalid points are FAR: on the border
         lo, top = self.band
-        obstacle = valid & (h >= lo) & (h <= top)
-        # per-cell counts: categories 0..15, then the floor (for clear_free)
-        w, nk = 2 * self.span, NUM_SEMANTIC_CHANNELS + 1
-        wr = (row - here[:, :1] + self.span).clamp(0, w - 1)
-        wc = (col - here[:, 1:] + self.span).clamp(0, w - 1)
-        cell = wr * w + wc
-        cells = self._cells(env, row, col)
         label = sem.reshape(b, -1)
-        is_cat = valid & (label >= 0) & (label < NUM_SEMANTIC_CHANNELS)
-        cat = self._reach((env * nk + label.clamp(0, nk - 1)) * w * w + cell, is_cat,
+        cats = (valid & (label >= 0) & (label < NUM_SEMANTIC_CHANNELS)).view(-1).nonzero()[:, 0]
+        cat = label.view(-1)[cats]
+        hit = self._reach(self._near(cats, row, col, here) + cat * self._near_plane,
                           self.cat_threshold)
         if self.aug.clear_free:
-            floor = self._reach((env * nk + nk - 1) * w * w + cell, valid & (h < lo),
-                                self.aug.free_points)
-            self._put(cells, OBSTACLE, floor, 0)
-        self._put(cells, OBSTACLE, obstacle, 1)
+            free = (valid & (h < lo)).view(-1).nonzero()[:, 0]
+            seen = self._reach(self._near(free, row, col, here)
+                               + NUM_SEMANTIC_CHANNELS * self._near_plane, self.aug.free_points)
+            self._put(cells.take(free), OBSTACLE, 0, seen)
+        self._put(cells, OBSTACLE, 1, (h >= lo) & (h <= top))
         if self.aug.clear_free:
-            self._repool(cells, env, row, col, floor)
-        self._put(cells, EXPLORED, valid, 1)
-        self._put(cells, 4 + label.clamp(0, NUM_SEMANTIC_CHANNELS - 1), cat, 1, pool=False)
+            self._repool(cells.take(free).masked(seen))
+        self._put(cells, EXPLORED, 1)
+        self._put(cells.take(cats), 4 + cat, 1, hit, pool=False)
         if self.aug.stairs:
-            dist = (pts[..., :2] - pose[:, None, :2]).norm(dim=-1)
+            dx = (col - (pose[:, :1] - self.origin[:, :1]) / self.res)
+            dist = torch.hypot(dx, row - (pose[:, 1:2] - self.origin[:, 1:]) / self.res) * self.res
             stepped, level = stair_points(h, dist, lo, self.aug)
-            self._put(cells, STAIRS, valid & level, 0, pool=False)
-            self._put(cells, STAIRS, valid & stepped, 1, pool=False)
+            self._put(cells, STAIRS, 0, valid & level, pool=False)
+            self._put(cells, STAIRS, 1, valid & stepped, pool=False)
         if self.height:
-            self._heights(cells, env, h, valid & (h <= top))
-        one = torch.ones(b, dtype=torch.bool, device=dev)
-        envs = torch.arange(b, device=dev)
-        self._put(self._cells(envs, self.here[:, 0], self.here[:, 1]), CURRENT, one, 0)
-        now = self._cells(envs, here[:, 0], here[:, 1])
-        self._put(now, CURRENT, one, 1)
-        self._put(now, PAST, one, 1)
+            self._heights(cells, h, valid & (h <= top))
+        self._put(self._cells(self.here[:, :1] + 0.0, self.here[:, 1:] + 0.0), CURRENT, 0)
+        now = self._cells(here[:, :1] + 0.0, here[:, 1:] + 0.0)
+        self._put(now, CURRENT, 1)
+        self._put(now, PAST, 1)
         self.here = here
 
     def _recentre(self, mask: torch.Tensor) -> None:
-        """Move the window of the envs in ``mask`` onto the agent; refill it."""
+        """Move the window of the envs in ``mask`` onto the agent; refill it.
+
+        One slice copy per moved env: a batched gather of the windows costs 30-70x
+        more on CPU (index arithmetic per element instead of a strided memcpy)."""
         if not bool(mask.any()):
             return
         g, m = 2 * self.m, self.m
         start = (self.here - m // 2).clamp(0, g - m)
         self.window = torch.where(mask[:, None], start, self.window)
-        envs = mask.nonzero()[:, 0]
-        ar = torch.arange(m, device=mask.device)
-        rows = (self.window[envs, 0, None] + ar)[:, :, None]
-        cols = (self.window[envs, 1, None] + ar)[:, None, :]
-        e = envs[:, None, None]
-        self.local[envs] = self.glob[e[..., None], torch.arange(self.channels, device=mask.device)
-                                     [None, :, None, None], rows[:, None], cols[:, None]]
-        if self.height:
-            hg = self._hg[:-1].view(-1, g, g)
-            self._hl[:-1].view(-1, m, m)[envs] = hg[e, rows, cols]
+        hg = self._hg.view(-1, g + 2, g + 2)[:, 1:-1, 1:-1] if self.height else None
+        hl = self._hl.view(-1, m + 2, m + 2)[:, 1:-1, 1:-1] if self.height else None
+        for e in mask.nonzero()[:, 0].tolist():
+            r, c = self.window[e].tolist()
+            self.local[e].copy_(self.glob[e, :, r:r + m, c:c + m])
+            if self.height:
+                hl[e].copy_(hg[e, r:r + m, c:c + m])
 
     def _write(self, td: TensorDictBase) -> TensorDictBase:
         local = self.local[:, :NUM_MAP_CHANNELS].clone()
@@ -266,8 +299,8 @@ class SemanticMap(Transform):
             td.set(keys.STAIR_MAP, self.local[:, STAIRS].clone())
         if self.height:
             b, m = self._b, self.m
-            td.set(keys.HEIGHT_MAP, torch.stack([self._hl[:-1].view(b, m, m),
-                                                 self._hp[:-1].view(b, m, m)], 1).clone())
+            planes = [h.view(b, m + 2, m + 2)[:, 1:-1, 1:-1] for h in (self._hl, self._hp)]
+            td.set(keys.HEIGHT_MAP, torch.stack(planes, 1))
         return td
 
     def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
@@ -290,7 +323,7 @@ class SemanticMap(Transform):
         b = mask.shape[0]
         for flat in (self._g, self._l, self._p) + ((self._hg, self._hl, self._hp)
                                                    if self.height else ()):
-            flat[:-1].view(b, -1)[mask] = 0
+            flat.view(b, -1)[mask] = 0
         centre = xy - self.m * self.res  # the agent sits in the global map's middle
         self.origin = torch.where(mask[:, None], centre, self.origin)
         self.steps = torch.where(mask, 0, self.steps)
