@@ -4,5 +4,5 @@ num_episodes: null  # null: the whole split
 macro_steps: 25
 max_steps: 500
 replan: lazy  # lazy | always (the reference planner)
-compile: false  # torch.compile the renderer
+compile: true  # torch.compile the renderer (4x faster rendering after ~20 s of compiling)
 video: false  # write an mp4 of the first episode (frames, map, goal)

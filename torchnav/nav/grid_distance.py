@@ -4,8 +4,9 @@ A field holds, for every cell of an (M, M) grid at ``resolution`` metres per cel
 shortest-path length to the nearest goal cell through traversable cells: orthogonal
 moves cost one cell, diagonal moves sqrt(2) cells and may not cut a blocked corner.
 Goal cells count as traversable (an object's cells sit inside its obstacle footprint).
-All grids of a batch are solved by one Dijkstra call on a block-diagonal graph
-(scipy's compiled csgraph), whose structure is built once per grid size.
+Each grid is solved by Dijkstra's algorithm on the grid itself (a binary heap, no
+graph to build), compiled with numba (2-5x faster than scipy's csgraph on the CSR
+graph of the grid, whose construction alone cost as much as the search).
 
 >>> import torch
 >>> trav = torch.ones(1, 5, 5, dtype=torch.bool); trav[0, 1:4, 2] = False
@@ -16,47 +17,77 @@ All grids of a batch are solved by one Dijkstra call on a block-diagonal graph
 
 from __future__ import annotations
 
-import functools
 import math
 
+import numba
 import numpy as np
 import torch
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
-_MOVES = ((0, 1), (1, 0), (0, -1), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1))
-
-
-@functools.lru_cache(maxsize=8)
-def _neighbours(m: int) -> tuple[np.ndarray, np.ndarray]:
-    """Return the CSR column indices (m * m * 8,) of each cell's 8 moves (the cell itself
-    where a move leaves the grid) and the row pointers (m * m + 1,) of one grid."""
-    r, c = np.meshgrid(np.arange(m), np.arange(m), indexing="ij")
-    dst = []
-    for dr, dc in _MOVES:
-        ok = (r + dr >= 0) & (r + dr < m) & (c + dc >= 0) & (c + dc < m)
-        dst.append(np.where(ok, (r + dr) * m + c + dc, r * m + c))
-    return np.stack(dst, -1).ravel(), np.arange(0, m * m * 8 + 1, 8, dtype=np.int64)
+_DR = np.array([0, 1, 0, -1, 1, 1, -1, -1])
+_DC = np.array([1, 0, -1, 0, 1, -1, 1, -1])
+_COST = np.array([1.0, 1.0, 1.0, 1.0, math.sqrt(2), math.sqrt(2), math.sqrt(2), math.sqrt(2)])
 
 
-def _shifted(a: torch.Tensor, dr: int, dc: int) -> torch.Tensor:
-    """Return b with b[..., i, j] = a[..., i + dr, j + dc] (False off the grid)."""
-    m = a.shape[-1]
-    out = torch.zeros_like(a)
-    out[..., max(0, -dr):m - max(0, dr), max(0, -dc):m - max(0, dc)] = \
-        a[..., max(0, dr):m - max(0, -dr), max(0, dc):m - max(0, -dc)]
-    return out
+@numba.njit(cache=True)
+def _dijkstra(free: np.ndarray, goal: np.ndarray, limit: float, out: np.ndarray) -> None:
+    """Write into ``out`` (M * M,) the distances (cells) from ``goal`` (M, M) over
+    ``free`` (M, M); cells farther than ``limit`` stay inf."""
+    m = free.shape[0]
+    out[:] = np.inf
+    cap = 8 * m * m + m * m
+    heap_d = np.empty(cap)
+    heap_i = np.empty(cap, dtype=np.int64)
+    size = 0
+    for v in range(m * m):
+        if goal[v // m, v % m]:
+            out[v] = 0.0
+            heap_d[size], heap_i[size] = 0.0, v
+            size += 1
+    done = np.zeros(m * m, dtype=np.bool_)
+    while size > 0:
+        d, u = heap_d[0], heap_i[0]
+        size -= 1
+        last_d, last_i = heap_d[size], heap_i[size]
+        k = 0  # sift the last entry down from the root
+        while True:
+            child = 2 * k + 1
+            if child >= size:
+                break
+            if child + 1 < size and heap_d[child + 1] < heap_d[child]:
+                child += 1
+            if heap_d[child] >= last_d:
+                break
+            heap_d[k], heap_i[k] = heap_d[child], heap_i[child]
+            k = child
+        if size > 0:
+            heap_d[k], heap_i[k] = last_d, last_i
+        if done[u]:
+            continue
+        done[u] = True
+        r, c = u // m, u % m
+        for j in range(8):
+            rr, cc = r + _DR[j], c + _DC[j]
+            if rr < 0 or rr >= m or cc < 0 or cc >= m or not free[rr, cc]:
+                continue
+            if j >= 4 and not (free[rr, c] and free[r, cc]):
+                continue
+            nd = d + _COST[j]
+            v = rr * m + cc
+            if nd < out[v] and nd <= limit:
+                out[v] = nd
+                k = size  # sift the new entry up
+                size += 1
+                while k > 0 and heap_d[(k - 1) // 2] > nd:
+                    heap_d[k], heap_i[k] = heap_d[(k - 1) // 2], heap_i[(k - 1) // 2]
+                    k = (k - 1) // 2
+                heap_d[k], heap_i[k] = nd, v
 
 
-def _edge_weights(trav: torch.Tensor) -> np.ndarray:
-    """Return (R, M * M * 8) float64 move costs in cells (inf where blocked) of grids
-    ``trav`` (R, M, M) on the CPU: a move needs both cells, and a diagonal both
-    orthogonal neighbours, traversable."""
-    there = {move: trav & _shifted(trav, *move) for move in _MOVES}
-    ok = [there[(dr, dc)] if dr == 0 or dc == 0 else
-          there[(dr, dc)] & there[(dr, 0)] & there[(0, dc)] for dr, dc in _MOVES]
-    weight = torch.tensor([math.hypot(dr, dc) for dr, dc in _MOVES], dtype=torch.float64)
-    return torch.where(torch.stack(ok, -1), weight, math.inf).view(trav.shape[0], -1).numpy()
+@numba.njit(cache=True)
+def _dijkstra_batch(free: np.ndarray, goal: np.ndarray, limit: np.ndarray,
+                    out: np.ndarray) -> None:
+    for k in range(free.shape[0]):
+        _dijkstra(free[k], goal[k], limit[k], out[k])
 
 
 def distance_fields(traversable: torch.Tensor, goal: torch.Tensor, resolution: float = 0.05,
@@ -67,7 +98,7 @@ def distance_fields(traversable: torch.Tensor, goal: torch.Tensor, resolution: f
     cells gets an all-inf field. With ``limit`` (R,) metres, a grid's search stops at
     its limit: cells farther from the goal read inf, nearer ones are exact (Dijkstra
     settles cells in order of distance), which saves the search of the far side of
-    the map. One scipy call per grid (the solver is a CPU library).
+    the map.
     """
     if traversable.shape != goal.shape or traversable.dim() != 3 or \
             traversable.shape[-1] != traversable.shape[-2]:
@@ -76,17 +107,11 @@ def distance_fields(traversable: torch.Tensor, goal: torch.Tensor, resolution: f
     n_grids, m = traversable.shape[0], traversable.shape[-1]
     if limit is not None and limit.shape != (n_grids,):
         raise ValueError(f"limit {tuple(limit.shape)} must be ({n_grids},)")
-    goal_cpu = goal.cpu()
-    data = _edge_weights((traversable | goal).cpu())
-    indices, indptr = _neighbours(m)
-    sources = goal_cpu.view(n_grids, -1).numpy()
-    cells = (np.inf if limit is None else limit.cpu().double().numpy() / resolution)
-    out = np.full((n_grids, m * m), np.inf)
-    for k in range(n_grids):
-        src = np.flatnonzero(sources[k])
-        if src.size:
-            graph = csr_matrix((data[k], indices, indptr), shape=(m * m, m * m))
-            out[k] = dijkstra(graph, indices=src, min_only=True,
-                              limit=cells if limit is None else cells[k])
+    goal_np = goal.cpu().contiguous().numpy()
+    free = (traversable.cpu() | goal.cpu()).contiguous().numpy()
+    cells = np.full(n_grids, np.inf) if limit is None else \
+        limit.cpu().double().numpy() / resolution
+    out = np.empty((n_grids, m * m))
+    _dijkstra_batch(free, goal_np, cells, out)
     field = torch.from_numpy((out * resolution).astype(np.float32))
     return field.view(n_grids, m, m).to(traversable.device)

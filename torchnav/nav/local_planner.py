@@ -102,6 +102,8 @@ class LocalPlanner(Transform):
         s.clear()
         s["field"] = torch.full((b, m, m), math.inf, device=device)
         s["goal_cells"] = torch.zeros(b, m, m, dtype=torch.bool, device=device)
+        s["cat"] = torch.zeros(b, m, m, dtype=torch.bool, device=device)  # goal category's
+        s["cat_goal"] = torch.zeros(b, m, m, dtype=torch.bool, device=device)  # ... dilated
         s["trav"] = torch.zeros(b, m, m, dtype=torch.bool, device=device)
         s["collision"] = torch.zeros(b, m, m, dtype=torch.bool, device=device)
         s["origin"] = torch.full((b, 2), math.nan, device=device)  # of field and collisions
@@ -186,36 +188,42 @@ class LocalPlanner(Transform):
     # ---------------------------------------------------------------- planning
     def _goal_cells(self, lm: torch.Tensor, goal_cat: torch.Tensor, goal_rc: torch.Tensor
                     ) -> tuple[torch.Tensor, torch.Tensor]:
+        """Return the goal cells (B, M, M) and whether the goal category is mapped (B,).
+        The dilated category cells are kept and redone only where the cells changed."""
+        s = self.state
         b, _, m, _ = lm.shape
+        rows = torch.arange(b, device=lm.device)
         ids = torch.tensor(GOAL_CATEGORIES, device=lm.device)[goal_cat]
-        cat = lm[torch.arange(b, device=lm.device), 4 + ids] > 0
+        cat = lm[rows, 4 + ids] > 0
         found = cat.flatten(1).any(1)
+        redo = found & (cat != s["cat"]).flatten(1).any(1)
+        if bool(redo.any()):
+            s["cat"][redo] = cat[redo]
+            s["cat_goal"][redo] = disk_dilation(cat[redo], self.goal_r)
         point = torch.zeros(b, m, m, dtype=torch.bool, device=lm.device)
         rc = goal_rc.clamp(0, m - 1)
-        point[torch.arange(b, device=lm.device), rc[:, 0], rc[:, 1]] = True
-        if bool(found.any()):
-            point = torch.where(found[:, None, None], disk_dilation(cat, self.goal_r), point)
-        return point, found
+        point[rows, rc[:, 0], rc[:, 1]] = True
+        return torch.where(found[:, None, None], s["cat_goal"], point), found
 
     def _needs_plan(self, trav: torch.Tensor, goal: torch.Tensor, here: torch.Tensor,
                     moved: torch.Tensor) -> torch.Tensor:
         s = self.state
         if self.replan == "always":
             return torch.ones_like(moved)
-        b, m, _ = trav.shape
+        b = trav.shape[0]
         rows = torch.arange(b, device=trav.device)
         d_here = s["field"][rows, here[:, 0], here[:, 1]]
-        changed = trav != s["trav"]
-        idx = torch.arange(m, device=trav.device, dtype=torch.float32)
-        dr = idx[None, :, None] - here[:, 0, None, None].float()
-        dc = idx[None, None, :] - here[:, 1, None, None].float()
-        through = (dr.square() + dc.square()).sqrt() * self.res + s["field"]
-        risky = changed & (through <= d_here[:, None, None] + self.slack)
-        freed = changed & trav
-        near_freed = freed & (through - 2 * self.res <= d_here[:, None, None] + self.slack)
+        env, r, c = (trav != s["trav"]).nonzero(as_tuple=True)  # the changed cells
+        through = torch.hypot((r - here[env, 0]).float(), (c - here[env, 1]).float()) \
+            * self.res + s["field"][env, r, c]
+        bound = d_here[env] + self.slack
+        # a newly blocked cell on a shortest path, or a freed cell next to one
+        hit = (through <= bound) | (trav[env, r, c] & (through - 2 * self.res <= bound))
+        risky = torch.zeros(b, dtype=torch.bool, device=trav.device)
+        risky[env[hit]] = True
         stale = ((goal != s["goal_cells"]).flatten(1).any(1) | moved
                  | ~torch.isfinite(d_here) | (d_here + self.slack + 2 * self.res > s["limit"]))
-        return stale | (risky | near_freed).flatten(1).any(1)
+        return stale | risky
 
     def _plan(self, trav: torch.Tensor, goal: torch.Tensor, here: torch.Tensor
               ) -> tuple[torch.Tensor, torch.Tensor]:
