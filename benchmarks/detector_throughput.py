@@ -7,8 +7,10 @@ houses; the timed loop calls the backend (no grad) on a batch of B frames and re
 until ``--seconds`` have passed (at least once). ``learned`` and ``maskrcnn`` are
 untrained networks of the real architectures (speed does not depend on the weights);
 Mask R-CNN runs at the frame's own size (``min_size`` = H, ``max_size`` = W), B = 1.
-``yolo`` / ``rfdetr`` are listed only when their extras are installed. One torch
-thread; the load average is printed, since the machine is shared.
+``yolo`` (listed when ultralytics is installed) is an untrained YOLO11n-seg built from
+its yaml at score threshold 0, so all 100 detections per frame are painted (the worst
+case); ``rfdetr`` has no adapter yet. One torch thread; the load average is printed,
+since the machine is shared.
 """
 
 from __future__ import annotations
@@ -70,9 +72,8 @@ def main() -> None:
                     "learned": ({"checkpoint": tmp / "learned.pt"}, 8),
                     "maskrcnn": ({"checkpoint": tmp / "maskrcnn.pt", "min_size": h,
                                   "max_size": w}, 1)}
-        for name, package in (("yolo", "ultralytics"), ("rfdetr", "rfdetr")):
-            if importlib.util.find_spec(package) is not None:
-                backends[name] = ({}, 1)
+        if importlib.util.find_spec("ultralytics") is not None:  # untrained YOLO11n-seg
+            backends["yolo"] = ({"checkpoint": "yolo11n-seg.yaml", "score_threshold": 0.0}, 8)
         for name, (options, batch) in backends.items():
             fps = rate(make_detector(name, **options), td, batch, args.seconds)
             rows.append(f"{name:<10}{f'{w}x{h}':>9}{batch:>4}{fps:>11.1f}")

@@ -1,5 +1,7 @@
 """learned / maskrcnn / yolo / rfdetr backends: checkpoints, manifests, adapter, errors."""
 
+import importlib.util
+
 import pytest
 import torch
 from torchrl.envs import Compose, TransformedEnv
@@ -147,7 +149,11 @@ def test_maskrcnn_needs_a_checkpoint_and_known_label_count(tmp_path):
 
 
 @pytest.mark.parametrize("backend,extra", [("yolo", "yolo"), ("rfdetr", "rfdetr")])
-def test_optional_backends_name_their_pip_extra(backend, extra):
+def test_optional_backends_name_their_pip_extra(backend, extra, monkeypatch):
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",  # as if the extra were not installed
+                        lambda name, *a: None if name in ("ultralytics", "rfdetr") else
+                        real(name, *a))
     with pytest.raises(ImportError, match=rf"pip install torchnav\[{extra}\]"):
         Detect(backend, checkpoint="model.pt")
 

@@ -33,7 +33,7 @@ BACKENDS: dict[str, str] = {
     "noisy": "torchnav.perception.noisy_detector:NoisyDetector",
     "learned": "torchnav.perception.learned_detector:LearnedDetector",
     "maskrcnn": "torchnav.perception.maskrcnn_detector:MaskRCNNDetector",
-    "yolo": "torchnav.perception.optional_detectors:YoloDetector",
+    "yolo": "torchnav.perception.yolo_detector:YoloDetector",
     "rfdetr": "torchnav.perception.optional_detectors:RFDETRDetector",
 }
 

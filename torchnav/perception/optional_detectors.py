@@ -1,10 +1,10 @@
-"""Backends behind optional extras: ``yolo`` (ultralytics YOLO11-seg) and ``rfdetr``
-(RF-DETR-Seg).
+"""Backends behind optional extras: ``yolo`` (ultralytics YOLO11-seg, in
+:mod:`~torchnav.perception.yolo_detector`) and ``rfdetr`` (RF-DETR-Seg).
 
 Without the extra installed, asking for the backend raises an ``ImportError`` naming
-the pip extra to install. The adapters themselves (user checkpoint -> the
-:class:`~torchnav.perception.detector.Detector` contract) are not written yet: with the
-package present, the backend raises ``NotImplementedError``.
+the pip extra to install. The RF-DETR adapter (user checkpoint -> the
+:class:`~torchnav.perception.detector.Detector` contract) is not written yet: with the
+package present, that backend raises ``NotImplementedError``.
 
 >>> EXTRAS["yolo"]
 ('ultralytics', 'yolo')
@@ -29,22 +29,10 @@ def require_extra(backend: str) -> None:
                           f"pip install torchnav[{extra}]")
 
 
-class _OptionalDetector(Detector):
-    backend = ""
+class RFDETRDetector(Detector):
+    """RF-DETR-Seg backend; needs ``pip install torchnav[rfdetr]`` (adapter not written)."""
 
     def __init__(self, checkpoint: str | None = None, **options):
         super().__init__()
-        require_extra(self.backend)
-        raise NotImplementedError(f"backend={self.backend!r}: the adapter is not written yet")
-
-
-class YoloDetector(_OptionalDetector):
-    """YOLO11-seg (ultralytics) backend; needs ``pip install torchnav[yolo]``."""
-
-    backend = "yolo"
-
-
-class RFDETRDetector(_OptionalDetector):
-    """RF-DETR-Seg backend; needs ``pip install torchnav[rfdetr]``."""
-
-    backend = "rfdetr"
+        require_extra("rfdetr")
+        raise NotImplementedError("backend='rfdetr': the adapter is not written yet")
