@@ -93,10 +93,12 @@ class GridGraph:
                 cols.append(b)
                 weights.append(np.full(a.shape, np.hypot(dy, dx) * resolution))
         r, c, w = np.concatenate(rows), np.concatenate(cols), np.concatenate(weights)
-        keep = r != c
-        pairs = np.unique(np.stack([np.minimum(r, c), np.maximum(r, c), w * 1e6]).T[keep],
-                          axis=0)
-        r, c, w = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64), pairs[:, 2] / 1e6
+        if n_storeys > 1:  # stair cells shared by two storeys repeat edges: drop repeats
+            keep = r != c  # (one storey: every move is listed once, so no edge repeats)
+            pairs = np.unique(np.stack([np.minimum(r, c), np.maximum(r, c), w * 1e6]).T[keep],
+                              axis=0)
+            r, c = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
+            w = pairs[:, 2] / 1e6
         self.node = node
         self.matrix = csr_matrix((np.concatenate([w, w]), (np.concatenate([r, c]),
                                                            np.concatenate([c, r]))),
