@@ -21,7 +21,7 @@ EXPERIMENTS = sorted(p.stem for p in (ROOT / "conf" / "experiment").glob("*.yaml
 TINY = ["network=semexp", "progress=false", "train.num_envs=2", "train.horizon=2",
         "train.macro_steps=2", "train.max_steps=8", "train.num_scenes=1",
         "train.eval_episodes=1", "train.eval_num_envs=1", "train.eval_every=100",
-        "train.ppo.minibatch=2", "train.ppo.lr=1e-3"]
+        "train.ppo.minibatch=2", "train.ppo.lr=1e-3", "train.compile=false"]
 
 
 def _cfg(*overrides, name="train_ppo"):
@@ -116,3 +116,11 @@ def test_trained_policy_evaluates_with_the_evaluate_recipe(tmp_path, store):
     with pytest.raises(ValueError, match="map_size"):
         evaluate.evaluate(_cfg("policy=rl", f"policy.checkpoint={out / 'policy.pt'}",
                                "mapping=m480", f"out_dir={tmp_path}/ev3", name="evaluate"), store)
+
+
+def test_two_workers_train_and_log(tmp_path):
+    out = tmp_path / "two"
+    PPOTrainer(_cfg(*TINY, "train.workers=2", "train.total_frames=8", f"out_dir={out}")).run()
+    logs = read_scalars(out / "logs")
+    assert [f for f, _ in logs["low_level_steps"]] == [4, 8]  # 2 envs x horizon 2, twice
+    assert logs["low_level_steps"][-1][1] > logs["low_level_steps"][0][1] > 0

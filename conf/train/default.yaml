@@ -6,6 +6,7 @@ workers: 1  # > 1: a MultiSyncCollector over this many processes (num_envs split
 horizon: 20  # goal steps per env per iteration: 20 x 25 = one 500-step episode
 macro_steps: 25
 max_steps: 500
+compile: true  # torch.compile the renderer (2.2x faster collection after ~20 s of compiling per process)
 total_frames: 160000
 ppo:  # SemExp's settings
   lr: 2.5e-5

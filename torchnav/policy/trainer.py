@@ -35,6 +35,7 @@ from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDictBase
 from torchrl.collectors import Collector, MultiSyncCollector
 from torchrl.record.loggers import CSVLogger
+from torchrl.weight_update import SharedMemWeightSyncScheme
 from tqdm import tqdm
 
 from torchnav import keys
@@ -135,21 +136,22 @@ class PPOTrainer:
         make_env = functools.partial(
             policy_env, self.spec, t.split, t.num_envs // t.workers, cfg.reward.kind,
             OmegaConf.to_container(cfg.reward.coefficients), num_scenes=t.num_scenes,
-            **navigation_options(cfg, t.macro_steps, t.max_steps))
+            compile=t.compile, **navigation_options(cfg, t.macro_steps, t.max_steps))
         common = dict(frames_per_batch=self.frames_per_batch, total_frames=-1,
                       reset_at_each_iter=True, auto_register_policy_transforms=False)
         if t.workers == 1:
             return Collector(functools.partial(make_env, store=self.store), self.ac.policy,
                              **common)
-        col = MultiSyncCollector([make_env] * t.workers, self.ac.policy, num_sub_threads=1,
-                                 **common)
+        col = MultiSyncCollector(  # atomic: workers see new weights only once they are sent
+            [make_env] * t.workers, self.ac.policy, num_sub_threads=1,
+            weight_sync_schemes={"policy": SharedMemWeightSyncScheme(atomic=True)}, **common)
         col.set_seed(cfg.seed + 1000 * self.iteration)
         return col
 
     def _eval_env(self):
         t = self.cfg.train
         return policy_env(self.spec, t.eval_split, t.eval_num_envs, self.cfg.reward.kind,
-                          store=self.store,
+                          store=self.store, compile=t.compile,
                           **navigation_options(self.cfg, t.macro_steps, t.max_steps))
 
     def evaluate(self, env) -> dict[str, float]:
