@@ -1,4 +1,11 @@
-"""Train the ``learned`` detector on frames rendered from train houses; evaluate on val.
+"""Train a detector on frames rendered from train houses; evaluate on val.
+
+``--architecture`` picks the network: a torchvision segmentation model for the
+``learned`` backend (LR-ASPP MobileNetV3 by default; per-pixel class-weighted
+cross-entropy), or ``maskrcnn_resnet50_fpn`` for the ``maskrcnn`` backend (Mask R-CNN's
+own losses on instance targets from the rendered ground truth). ``--init`` starts from
+a weights file, for instance a COCO Mask R-CNN checkpoint: every tensor whose shape
+matches is loaded, so only the class-specific heads start fresh (fine-tuning).
 
 Frames come from random walks of :class:`~torchnav.sim.env.ObjectNavEnv` in the
 ``train`` split's houses, re-skinned in the chosen appearance domain (a scene id's last
@@ -10,6 +17,8 @@ resumes from it. The final checkpoint's manifest holds the val mIoU; the per-cat
 table is printed and, with ``--table``, appended to a text file.
 
     python recipes/train_detector.py --domain B --out outputs/detector_B.pt --steps 300
+    python recipes/train_detector.py --architecture maskrcnn_resnet50_fpn \
+        --init coco_maskrcnn.pt --out outputs/maskrcnn_A.pt --lr 1e-4 --steps 300
 """
 
 from __future__ import annotations
@@ -25,13 +34,24 @@ from torchrl.envs import TransformedEnv
 from tqdm import tqdm
 
 from torchnav import keys
+from torchnav.perception.detector import Detector
+from torchnav.perception.instance_targets import instance_targets
 from torchnav.perception.learned_detector import (
+    ARCHITECTURES,
     LABELS,
     LearnedDetector,
     build_network,
     make_manifest,
     normalise,
     save_checkpoint,
+)
+from torchnav.perception.maskrcnn_detector import (
+    ARCHITECTURE as MASKRCNN,
+)
+from torchnav.perception.maskrcnn_detector import (
+    FINETUNED_LABELS,
+    MaskRCNNDetector,
+    build_maskrcnn,
 )
 from torchnav.perception.seg_metrics import confusion_matrix, segmentation_scores
 from torchnav.sim.camera import Camera
@@ -42,14 +62,14 @@ from torchnav.sim.render_rgbd import RenderRGBD
 
 def render_frames(split: str, domain: str, n: int, camera: Camera, seed: int,
                   num_envs: int = 8, walk: int = 12) -> dict[str, torch.Tensor]:
-    """Return ``n`` (rgb, semantic_gt) frames of random walks in ``split``'s houses,
-    re-skinned in appearance ``domain``; every env restarts after ``walk`` steps."""
+    """Return ``n`` (rgb, semantic_gt, instance_gt) frames of random walks in ``split``'s
+    houses, re-skinned in appearance ``domain``; every env restarts after ``walk`` steps."""
     src = EpisodeSource(split, seed=seed, sample=True)
     src.scenes = [s.rsplit("-", 1)[0] + f"-{domain}" for s in src.scenes]
     env = TransformedEnv(ObjectNavEnv(num_envs=num_envs, source=src, seed=seed),
                          RenderRGBD(camera))
     g = torch.Generator().manual_seed(seed)
-    rgb, sem = [], []
+    rgb, sem, inst = [], [], []
     with tqdm(total=n, desc=f"render {split}/{domain}") as bar:
         while sum(len(r) for r in rgb) < n:
             td = env.reset()
@@ -59,8 +79,10 @@ def render_frames(split: str, domain: str, n: int, camera: Camera, seed: int,
                 td = env.step(td.set(keys.ACTION, action))["next"]
                 rgb.append(td[keys.RGB])
                 sem.append(td[keys.SEMANTIC_GT].to(torch.uint8))
+                inst.append(td[keys.INSTANCE_GT].to(torch.int32))
                 bar.update(num_envs)
-    return {"rgb": torch.cat(rgb)[:n], "semantic": torch.cat(sem)[:n]}
+    return {"rgb": torch.cat(rgb)[:n], "semantic": torch.cat(sem)[:n],
+            "instance": torch.cat(inst)[:n]}
 
 
 def cached_frames(cache: Path, split: str, domain: str, n: int, camera: Camera, seed: int):
@@ -102,6 +124,50 @@ def format_table(title: str, scores: dict) -> str:
     return "\n".join(rows) + "\n"
 
 
+def load_matching(net: torch.nn.Module, path: str) -> None:
+    """Load the tensors of checkpoint ``path`` whose names and shapes match ``net``'s."""
+    ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    state, own = ckpt.get("model", ckpt), net.state_dict()
+    keep = {k: v for k, v in state.items() if k in own and own[k].shape == v.shape}
+    if not keep:
+        raise ValueError(f"init={path!r}: no tensor matches the network's names and shapes")
+    net.load_state_dict(keep, strict=False)
+    print(f"init: {len(keep)} of {len(own)} tensors from {path}")
+
+
+def segmentation_trainee(args: argparse.Namespace, data: dict):
+    """Return a segmentation network and its loss: class-weighted per-pixel cross-entropy."""
+    net = build_network(args.architecture)
+    weights = class_weights(data["semantic"])
+
+    def loss(rgb: torch.Tensor, sem: torch.Tensor, inst: torch.Tensor) -> torch.Tensor:
+        return F.cross_entropy(net(normalise(rgb))["out"], sem.long(), weight=weights)
+    return net, loss
+
+
+def maskrcnn_trainee(args: argparse.Namespace, data: dict):
+    """Return Mask R-CNN and its loss: the sum of its box, class, mask and RPN losses.
+
+    Fine-tuning (``--init``) freezes the stem, the first two ResNet stages and all batch
+    norms, as torchvision does for a pretrained model; from scratch everything trains.
+    """
+    net = build_maskrcnn(min_size=args.height, max_size=args.width,
+                         trainable_layers=3 if args.init else 5)
+
+    def loss(rgb: torch.Tensor, sem: torch.Tensor, inst: torch.Tensor) -> torch.Tensor:
+        images = list(rgb.permute(0, 3, 1, 2).float().div(255))
+        return sum(net(images, instance_targets(sem, inst)).values())
+    return net, loss
+
+
+def trained_detector(args: argparse.Namespace, path: Path) -> Detector:
+    """Return the backend that runs checkpoint ``path`` of ``args.architecture``."""
+    if args.architecture == MASKRCNN:
+        return MaskRCNNDetector(path, score_threshold=args.score_threshold,
+                                min_size=args.height, max_size=args.width)
+    return LearnedDetector(path, args.architecture)
+
+
 def train(args: argparse.Namespace) -> None:
     torch.set_num_threads(args.threads)
     torch.manual_seed(args.seed)
@@ -109,41 +175,49 @@ def train(args: argparse.Namespace) -> None:
     cache = Path(args.cache)
     data = cached_frames(cache, "train", args.domain, args.frames, camera, args.seed)
     val = cached_frames(cache, "val", args.val_domain, args.val_frames, camera, args.seed + 1)
-    net = build_network(args.architecture)
-    opt = torch.optim.AdamW(net.parameters(), lr=args.lr, weight_decay=1e-4)
+    maskrcnn = args.architecture == MASKRCNN
+    net, loss_of = (maskrcnn_trainee if maskrcnn else segmentation_trainee)(args, data)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    manifest = make_manifest(args.architecture, (args.height, args.width), args.domain)
+    manifest = make_manifest(args.architecture, (args.height, args.width), args.domain,
+                             categories=FINETUNED_LABELS if maskrcnn else LABELS)
     start = 0
     if out.exists():
         ckpt = torch.load(out, weights_only=True)
         net.load_state_dict(ckpt["model"])
-        opt.load_state_dict(ckpt["optimizer"])
         start = ckpt["step"]
         print(f"resumed {out} at step {start}")
-    weights = class_weights(data["semantic"])
+    elif args.init:
+        load_matching(net, args.init)
+    opt = torch.optim.AdamW([p for p in net.parameters() if p.requires_grad], lr=args.lr,
+                            weight_decay=1e-4)
+    if start:
+        opt.load_state_dict(ckpt["optimizer"])
     g = torch.Generator().manual_seed(args.seed + start)
     net.train()
     t0 = time.time()
-    for step in tqdm(range(start, args.steps), initial=start, total=args.steps, desc="train"):
+    bar = tqdm(range(start, args.steps), initial=start, total=args.steps, desc="train")
+    for step in bar:
         idx = torch.randint(len(data["rgb"]), (args.batch,), generator=g)
-        rgb, sem = data["rgb"][idx], data["semantic"][idx].long()
+        rgb, sem, inst = data["rgb"][idx], data["semantic"][idx], data["instance"][idx]
         if torch.rand((), generator=g) < 0.5:
-            rgb, sem = rgb.flip(2), sem.flip(2)
-        loss = F.cross_entropy(net(normalise(rgb))["out"], sem, weight=weights)
+            rgb, sem, inst = rgb.flip(2), sem.flip(2), inst.flip(2)
+        loss = loss_of(rgb, sem, inst)
         opt.zero_grad()
         loss.backward()
         opt.step()
+        bar.set_postfix(loss=f"{loss.item():.3f}")
         if (step + 1) % args.ckpt_every == 0 or step + 1 == args.steps:
             save_checkpoint(out, net, manifest, optimizer=opt.state_dict(), step=step + 1)
     print(f"trained to step {args.steps} in {time.time() - t0:.0f} s")
-    scores = evaluate(LearnedDetector(out, args.architecture), val)
+    scores = evaluate(trained_detector(args, out), val)
     manifest["val_miou"] = round(float(scores["miou"]), 4)
     ckpt = torch.load(out, weights_only=True)
     save_checkpoint(out, net, manifest, optimizer=ckpt["optimizer"], step=ckpt["step"])
-    table = format_table(f"{out.name}: trained on domain {args.domain} ({args.frames} frames, "
-                         f"{args.steps} steps x {args.batch}), evaluated on "
-                         f"{args.val_frames} val frames of domain {args.val_domain}", scores)
+    table = format_table(f"{out.name}: {args.architecture} trained on domain {args.domain} "
+                         f"({args.frames} frames, {args.steps} steps x {args.batch}), "
+                         f"evaluated on {args.val_frames} val frames of domain "
+                         f"{args.val_domain}", scores)
     print(table)
     if args.table:
         with open(args.table, "a") as f:
@@ -155,7 +229,13 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--domain", default="A", choices=["A", "B"], help="train appearance")
     p.add_argument("--val-domain", default="A", choices=["A", "B"])
     p.add_argument("--out", default="outputs/detector_A.pt")
-    p.add_argument("--architecture", default="lraspp_mobilenet_v3_large")
+    p.add_argument("--architecture", default="lraspp_mobilenet_v3_large",
+                   choices=[*ARCHITECTURES, MASKRCNN])
+    p.add_argument("--init", default=None,
+                   help="initial weights (e.g. a COCO Mask R-CNN state dict); matching "
+                        "tensors are loaded")
+    p.add_argument("--score-threshold", type=float, default=0.5,
+                   help="maskrcnn: detection score kept at evaluation")
     p.add_argument("--frames", type=int, default=1600)
     p.add_argument("--val-frames", type=int, default=320)
     p.add_argument("--width", type=int, default=160)

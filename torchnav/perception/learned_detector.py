@@ -55,9 +55,10 @@ def build_network(architecture: str = "lraspp_mobilenet_v3_large") -> nn.Module:
 
 
 def make_manifest(architecture: str, input_size: tuple[int, int], appearance_domain: str,
-                  val_miou: float | None = None) -> dict:
+                  val_miou: float | None = None,
+                  categories: tuple[str, ...] | list[str] = LABELS) -> dict:
     """Return a checkpoint manifest (see the module doc)."""
-    return {"architecture": architecture, "categories": list(LABELS),
+    return {"architecture": architecture, "categories": list(categories),
             "input_size": list(input_size), "appearance_domain": appearance_domain,
             "val_miou": val_miou}
 
@@ -69,14 +70,15 @@ def save_checkpoint(path: str | Path, model: nn.Module, manifest: dict, **extra)
     os.replace(tmp, path)
 
 
-def check_manifest(manifest: dict, architecture: str) -> None:
+def check_manifest(manifest: dict, architecture: str,
+                   categories: tuple[str, ...] | list[str] = LABELS) -> None:
     """Raise ``ValueError`` naming the manifest field that does not match."""
     if manifest.get("architecture") != architecture:
         raise ValueError(f"architecture={manifest.get('architecture')!r} in the checkpoint, "
                          f"expected {architecture!r}")
-    if list(manifest.get("categories", ())) != list(LABELS):
+    if list(manifest.get("categories", ())) != list(categories):
         raise ValueError(f"categories={manifest.get('categories')!r} in the checkpoint, "
-                         f"expected {list(LABELS)}")
+                         f"expected {list(categories)}")
 
 
 def normalise(rgb: torch.Tensor) -> torch.Tensor:

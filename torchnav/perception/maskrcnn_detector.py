@@ -11,7 +11,9 @@ through the names of torchvision's COCO category list (:func:`coco_label_map`).
 The checkpoint (a state dict, or a dict holding one under ``"model"``) is either a
 COCO model (91 labels: SemExp's mapping) or one fine-tuned on torchnav (16 labels,
 background plus the 15 categories in :data:`~torchnav.categories.CATEGORIES` order);
-the label count is read from the box predictor. Detections scoring below
+the label count is read from the box predictor. A checkpoint of
+``recipes/train_detector.py --architecture maskrcnn_resnet50_fpn`` also carries a
+manifest, whose architecture and categories must match. Detections scoring below
 ``score_threshold`` are dropped; where masks overlap, the higher-scoring detection
 wins. Frames are resized by the model to ``min_size`` (default 480, SemExp's 640x480).
 
@@ -28,11 +30,15 @@ from __future__ import annotations
 from pathlib import Path
 
 import torch
-from torchvision.models.detection import MaskRCNN_ResNet50_FPN_Weights, maskrcnn_resnet50_fpn
+from torch import nn
+from torchvision.models.detection import MaskRCNN, MaskRCNN_ResNet50_FPN_Weights
+from torchvision.models.detection.backbone_utils import resnet_fpn_backbone
+from torchvision.ops import FrozenBatchNorm2d
 
 from torchnav import keys
 from torchnav.categories import BACKGROUND, CATEGORIES, NUM_CATEGORIES
 from torchnav.perception.detector import Detector
+from torchnav.perception.learned_detector import check_manifest
 
 # SemExp's constants.coco_categories_mapping: contiguous COCO index -> torchnav id
 SEMEXP_COCO_TO_CATEGORY: dict[int, int] = {
@@ -40,6 +46,8 @@ SEMEXP_COCO_TO_CATEGORY: dict[int, int] = {
     73: 10, 74: 11, 75: 12, 41: 13, 39: 14,
 }
 COCO_LABELS = 91  # torchvision: background + original COCO ids 1..90
+FINETUNED_LABELS: list[str] = ["__background__", *CATEGORIES]  # a fine-tuned model's labels
+ARCHITECTURE = "maskrcnn_resnet50_fpn"  # the manifest's name for this backend's network
 
 
 def coco_label_map() -> torch.Tensor:
@@ -55,6 +63,21 @@ def coco_label_map() -> torch.Tensor:
 def finetuned_label_map() -> torch.Tensor:
     """Return (16,) torchnav ids of a fine-tuned model's labels (label i+1 = category i)."""
     return torch.cat([torch.tensor([BACKGROUND]), torch.arange(NUM_CATEGORIES)])
+
+
+def build_maskrcnn(num_classes: int = NUM_CATEGORIES + 1, min_size: int = 480,
+                   max_size: int = 640, trainable_layers: int = 5) -> MaskRCNN:
+    """Return an untrained Mask R-CNN R50-FPN with ``num_classes`` labels (background too).
+
+    ``trainable_layers`` < 5 freezes the ResNet stem and first stages and uses frozen
+    batch norms, as torchvision fine-tunes a pretrained model (its default is 3); 5
+    trains everything with ordinary batch norms. The state-dict layout is that of
+    torchvision's ``maskrcnn_resnet50_fpn`` either way.
+    """
+    norm = nn.BatchNorm2d if trainable_layers == 5 else FrozenBatchNorm2d
+    backbone = resnet_fpn_backbone(backbone_name="resnet50", weights=None, norm_layer=norm,
+                                   trainable_layers=trainable_layers)
+    return MaskRCNN(backbone, num_classes, min_size=min_size, max_size=max_size)
 
 
 def detections_to_semantic(outputs: list[dict[str, torch.Tensor]], label_map: torch.Tensor,
@@ -92,16 +115,17 @@ class MaskRCNNDetector(Detector):
                              "(torchvision COCO Mask R-CNN R50-FPN weights or a fine-tuned one)")
         if not 0.0 <= score_threshold <= 1.0:
             raise ValueError(f"score_threshold={score_threshold} must lie in [0, 1]")
-        state = torch.load(checkpoint, map_location=device, weights_only=True)
-        state = state.get("model", state)
+        ckpt = torch.load(checkpoint, map_location=device, weights_only=True)
+        state = ckpt.get("model", ckpt)
+        if "manifest" in ckpt:  # written by recipes/train_detector.py
+            check_manifest(ckpt["manifest"], ARCHITECTURE, FINETUNED_LABELS)
         labels = state["roi_heads.box_predictor.cls_score.weight"].shape[0]
         maps = {COCO_LABELS: coco_label_map, NUM_CATEGORIES + 1: finetuned_label_map}
         if labels not in maps:
             raise ValueError(f"checkpoint={str(checkpoint)!r}: num_classes={labels}; expected "
                              f"{COCO_LABELS} (COCO) or {NUM_CATEGORIES + 1} (background + "
                              f"{list(CATEGORIES)})")
-        model = maskrcnn_resnet50_fpn(weights=None, weights_backbone=None, num_classes=labels,
-                                      min_size=min_size, max_size=max_size)
+        model = build_maskrcnn(labels, min_size, max_size)
         model.load_state_dict(state)
         self.model = model.eval()
         self.score_threshold = score_threshold
