@@ -9,8 +9,10 @@ untrained networks of the real architectures (speed does not depend on the weigh
 Mask R-CNN runs at the frame's own size (``min_size`` = H, ``max_size`` = W), B = 1.
 ``yolo`` (listed when ultralytics is installed) is an untrained YOLO11n-seg built from
 its yaml at score threshold 0, so all 100 detections per frame are painted (the worst
-case); ``rfdetr`` has no adapter yet. One torch thread; the load average is printed,
-since the machine is shared.
+case); ``rfdetr`` (listed when rfdetr is installed) is an untrained RF-DETR-Seg Nano at
+score threshold 0 (its 100 queries painted), resized by RF-DETR to its 312 x 312 input
+whatever the frame size. One torch thread; the load average is printed, since the
+machine is shared.
 """
 
 from __future__ import annotations
@@ -74,6 +76,8 @@ def main() -> None:
                                   "max_size": w}, 1)}
         if importlib.util.find_spec("ultralytics") is not None:  # untrained YOLO11n-seg
             backends["yolo"] = ({"checkpoint": "yolo11n-seg.yaml", "score_threshold": 0.0}, 8)
+        if importlib.util.find_spec("rfdetr") is not None:  # untrained RF-DETR-Seg Nano
+            backends["rfdetr"] = ({"untrained": True, "score_threshold": 0.0}, 8)
         for name, (options, batch) in backends.items():
             fps = rate(make_detector(name, **options), td, batch, args.seconds)
             rows.append(f"{name:<10}{f'{w}x{h}':>9}{batch:>4}{fps:>11.1f}")

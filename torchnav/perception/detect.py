@@ -34,7 +34,7 @@ BACKENDS: dict[str, str] = {
     "learned": "torchnav.perception.learned_detector:LearnedDetector",
     "maskrcnn": "torchnav.perception.maskrcnn_detector:MaskRCNNDetector",
     "yolo": "torchnav.perception.yolo_detector:YoloDetector",
-    "rfdetr": "torchnav.perception.optional_detectors:RFDETRDetector",
+    "rfdetr": "torchnav.perception.rfdetr_detector:RFDETRDetector",
 }
 
 

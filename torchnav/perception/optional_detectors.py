@@ -1,10 +1,9 @@
 """Backends behind optional extras: ``yolo`` (ultralytics YOLO11-seg, in
-:mod:`~torchnav.perception.yolo_detector`) and ``rfdetr`` (RF-DETR-Seg).
+:mod:`~torchnav.perception.yolo_detector`) and ``rfdetr`` (RF-DETR-Seg, in
+:mod:`~torchnav.perception.rfdetr_detector`).
 
 Without the extra installed, asking for the backend raises an ``ImportError`` naming
-the pip extra to install. The RF-DETR adapter (user checkpoint -> the
-:class:`~torchnav.perception.detector.Detector` contract) is not written yet: with the
-package present, that backend raises ``NotImplementedError``.
+the pip extra to install.
 
 >>> EXTRAS["yolo"]
 ('ultralytics', 'yolo')
@@ -13,8 +12,6 @@ package present, that backend raises ``NotImplementedError``.
 from __future__ import annotations
 
 import importlib.util
-
-from torchnav.perception.detector import Detector
 
 # backend -> (python package, pip extra of torchnav)
 EXTRAS: dict[str, tuple[str, str]] = {"yolo": ("ultralytics", "yolo"),
@@ -27,12 +24,3 @@ def require_extra(backend: str) -> None:
     if importlib.util.find_spec(package) is None:
         raise ImportError(f"backend={backend!r} needs the {package!r} package: "
                           f"pip install torchnav[{extra}]")
-
-
-class RFDETRDetector(Detector):
-    """RF-DETR-Seg backend; needs ``pip install torchnav[rfdetr]`` (adapter not written)."""
-
-    def __init__(self, checkpoint: str | None = None, **options):
-        super().__init__()
-        require_extra("rfdetr")
-        raise NotImplementedError("backend='rfdetr': the adapter is not written yet")
