@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import torch
@@ -45,9 +46,7 @@ from torchnav.perception.learned_detector import (
     normalise,
     save_checkpoint,
 )
-from torchnav.perception.maskrcnn_detector import (
-    ARCHITECTURE as MASKRCNN,
-)
+from torchnav.perception.maskrcnn_detector import ARCHITECTURE as MASKRCNN
 from torchnav.perception.maskrcnn_detector import (
     FINETUNED_LABELS,
     MaskRCNNDetector,
@@ -58,6 +57,8 @@ from torchnav.sim.camera import Camera
 from torchnav.sim.env import ObjectNavEnv
 from torchnav.sim.episode_source import EpisodeSource
 from torchnav.sim.render_rgbd import RenderRGBD
+
+Loss = Callable[[torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor]  # rgb, sem, inst
 
 
 def render_frames(split: str, domain: str, n: int, camera: Camera, seed: int,
@@ -135,7 +136,7 @@ def load_matching(net: torch.nn.Module, path: str) -> None:
     print(f"init: {len(keep)} of {len(own)} tensors from {path}")
 
 
-def segmentation_trainee(args: argparse.Namespace, data: dict):
+def segmentation_trainee(args: argparse.Namespace, data: dict) -> tuple[torch.nn.Module, Loss]:
     """Return a segmentation network and its loss: class-weighted per-pixel cross-entropy."""
     net = build_network(args.architecture)
     weights = class_weights(data["semantic"])
@@ -145,7 +146,7 @@ def segmentation_trainee(args: argparse.Namespace, data: dict):
     return net, loss
 
 
-def maskrcnn_trainee(args: argparse.Namespace, data: dict):
+def maskrcnn_trainee(args: argparse.Namespace, data: dict) -> tuple[torch.nn.Module, Loss]:
     """Return Mask R-CNN and its loss: the sum of its box, class, mask and RPN losses.
 
     Fine-tuning (``--init``) freezes the stem, the first two ResNet stages and all batch
