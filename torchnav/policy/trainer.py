@@ -57,10 +57,10 @@ VOLATILE = ("resume", "progress", "threads")  # how a run is watched, not what i
 def episode_stats(batch: TensorDictBase) -> dict[str, float]:
     """Return SR, SPL and count of the episodes that ended inside a collector batch.
 
-    Episodes still running when the batch ends are not counted, and those are mostly
-    failures (an episode whose goal steps were cut short by stops or the untrap helper
-    has not used its 500 steps after ``horizon`` goal steps): the training SR reads
-    higher than an evaluation of the same policy would.
+    Episodes still running when the batch ends are not counted. With the default
+    horizon (one whole episode), an env whose first episode ends early starts a second
+    one, which is counted only if it ends before the batch does, mostly by a quick
+    success: the training SR reads higher than an evaluation of the same policy.
     """
     nxt = batch["next"]
     done = nxt["done"].reshape(nxt.shape)
