@@ -207,8 +207,8 @@ def train(args: argparse.Namespace) -> None:
         opt.zero_grad()
         loss.backward()
         opt.step()
-        bar.set_postfix(loss=f"{loss.item():.3f}")
         if (step + 1) % args.ckpt_every == 0 or step + 1 == args.steps:
+            bar.set_postfix(loss=f"{loss.item():.3f}")  # one host sync per checkpoint
             save_checkpoint(out, net, manifest, optimizer=opt.state_dict(), step=step + 1)
     print(f"trained to step {args.steps} in {time.time() - t0:.0f} s")
     scores = evaluate(trained_detector(args, out), val)

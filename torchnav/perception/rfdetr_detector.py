@@ -76,13 +76,9 @@ class RFDETRDetector(Detector):
         dets = self.model.predict(images, threshold=self.score_threshold,
                                   include_source_image=False)
         dets = dets if isinstance(dets, list) else [dets]
-        outputs = []
-        for d in dets:
-            masks = torch.as_tensor(d.mask if d.mask is not None else
-                                    torch.zeros(len(d), h, w, dtype=torch.bool))
-            outputs.append({"scores": torch.as_tensor(d.confidence, dtype=torch.float32),
-                            "labels": rfdetr_category_ids(d.data.get("class_name", [])),
-                            "masks": masks[:, None].float()})
-            outputs[-1] = {k: v.to(rgb.device) for k, v in outputs[-1].items()}
+        outputs = [{"scores": torch.as_tensor(d.confidence, dtype=torch.float32),
+                    "labels": rfdetr_category_ids(d.data.get("class_name", [])),
+                    "masks": torch.as_tensor(d.mask)[:, None].float()} for d in dets]
+        outputs = [{k: v.to(rgb.device) for k, v in out.items()} for out in outputs]
         return detections_to_semantic(outputs, IDENTITY.to(rgb.device), self.score_threshold,
                                       h, w)
