@@ -62,14 +62,20 @@ def test_unknown_experiment_names_the_group():
         _cfg("experiment=no_such_row")
 
 
-def test_episode_stats_of_a_batch():
+def test_episode_stats_count_each_envs_first_episode():
     from tensordict import TensorDict
-    done = torch.tensor([[False, True], [True, False]])
-    nxt = TensorDict({"done": done[..., None], keys.SUCCESS: torch.tensor([[0, 1], [0, 0]]).bool(),
-                      keys.START_DISTANCE: torch.tensor([[1.0, 2.0], [3.0, 1.0]]),
-                      keys.PATH_LENGTH: torch.tensor([[9.0, 4.0], [5.0, 1.0]])}, [2, 2])
-    stats = episode_stats(TensorDict({"next": nxt}, [2, 2]))
-    assert stats == {"episodes": 2.0, "sr": 0.5, "spl": pytest.approx(0.25)}
+    # env 0: fails at t=1; env 1: fails at t=0, then a quick success at t=2 (not counted)
+    done = torch.tensor([[False, True, False], [True, False, True]])
+    success = torch.tensor([[0, 0, 0], [0, 0, 1]]).bool()
+    nxt = TensorDict({"done": done[..., None], keys.SUCCESS: success,
+                      keys.START_DISTANCE: torch.tensor([[1.0, 2.0, 1.0], [3.0, 1.0, 2.0]]),
+                      keys.PATH_LENGTH: torch.tensor([[9.0, 4.0, 1.0], [5.0, 1.0, 2.0]])},
+                     [2, 3])
+    assert episode_stats(TensorDict({"next": nxt}, [2, 3])) == {
+        "episodes": 2.0, "sr": 0.0, "spl": 0.0}
+    success[0, 1] = True  # env 0's first episode succeeds: SPL = 2 / max(4, 2)
+    assert episode_stats(TensorDict({"next": nxt}, [2, 3])) == {
+        "episodes": 2.0, "sr": 0.5, "spl": pytest.approx(0.25)}
 
 
 def test_resume_repeats_the_uninterrupted_run(tmp_path, store):

@@ -55,20 +55,22 @@ VOLATILE = ("resume", "progress", "threads")  # how a run is watched, not what i
 
 
 def episode_stats(batch: TensorDictBase) -> dict[str, float]:
-    """Return SR, SPL and count of the episodes that ended inside a collector batch.
+    """Return SR, SPL and count of each env's first episode that ended in a collector batch.
 
-    Episodes still running when the batch ends are not counted. With the default
-    horizon (one whole episode), an env whose first episode ends early starts a second
-    one, which is counted only if it ends before the batch does, mostly by a quick
-    success: the training SR reads higher than an evaluation of the same policy.
+    Every env starts a fresh episode with the batch (``reset_at_each_iter``), so its first
+    episode is an unbiased draw of the policy. A second episode that starts inside the
+    batch is not counted: it would count only if it ended in time, mostly by a quick
+    success, and read the training SR higher than an evaluation of the same policy.
+    Episodes still running when the batch ends are not counted either.
     """
     nxt = batch["next"]
     done = nxt["done"].reshape(nxt.shape)
-    n = int(done.sum())
+    first = done & (done.long().cumsum(-1) == 1)
+    n = int(first.sum())
     if not n:
         return {"episodes": 0.0}
-    s = nxt[keys.SUCCESS][done].float()
-    ell, p = nxt[keys.START_DISTANCE][done], nxt[keys.PATH_LENGTH][done]
+    s = nxt[keys.SUCCESS][first].float()
+    ell, p = nxt[keys.START_DISTANCE][first], nxt[keys.PATH_LENGTH][first]
     spl = s * ell / torch.maximum(p, ell).clamp_min(1e-6)
     return {"episodes": float(n), "sr": float(s.mean()), "spl": float(spl.mean())}
 
