@@ -182,3 +182,30 @@ def test_overflow_columns_match_reference_tracer(candidates):
         clear = ~ref["ambiguous"]
         assert (out["semantic_gt"][0].numpy() == ref["semantic"])[clear].all()
         assert (out["instance_gt"][0].numpy() == ref["instance"])[clear].all()
+
+
+def test_scene_batch_refuses_labels_the_renderer_cannot_pack():
+    """Texture, semantic and instance share one float32 in the renderer's prism table."""
+    from dataclasses import replace
+
+    from torchnav.sim.scene_batch import LABEL_LIMITS
+    house = generate_house(3)
+    p = house.primitives
+    big = p.instance.copy()
+    big[0] = LABEL_LIMITS["instance"]
+
+    class _H:
+        primitives, holes, storeys = replace(p, instance=big), house.holes, house.storeys
+
+    with pytest.raises(ValueError, match=r"primitives\.instance must be in 0\.\.65535"):
+        SceneBatch.empty(1, 64, torch.device("cpu")).write(torch.tensor([0]), [_H()])
+    offset = LABEL_LIMITS["instance"] - 1 - int(p.instance.max())  # the largest ids
+    _H.primitives = replace(p, instance=p.instance + offset)
+    x, y, yaw, fz, storey = _random_poses(house, np.random.default_rng(0), 1)[0]
+    pose = (torch.tensor([[x, y, yaw]]), torch.tensor([0.88]), torch.tensor([0]), CAM)
+    base = render(_batch(house), *pose)
+    out = render(SceneBatch.empty(1, 64, torch.device("cpu")).write(torch.tensor([0]),
+                                                                     [_H()]), *pose)
+    hit = torch.isfinite(base["hit_distance"])
+    assert hit.all() and torch.equal(out["semantic_gt"], base["semantic_gt"])
+    assert torch.equal(out["instance_gt"], torch.where(hit, base["instance_gt"] + offset, 0))

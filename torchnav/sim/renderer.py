@@ -33,12 +33,14 @@ import torch
 from torchnav.categories import BACKGROUND
 from torchnav.sim.camera import Camera
 from torchnav.sim.scene import CYLINDER, FABRIC, PLANKS, STRIPES, TILES
-from torchnav.sim.scene_batch import PAD, SceneBatch
+from torchnav.sim.scene_batch import LABEL_LIMITS, PAD, SceneBatch
 
 INF = float("inf")
 _EPS = 1e-6
 DEPTH_OUT_OF_RANGE = ("clip", "zero")
 _LIGHT = (0.45, 0.3)
+_TEXTURE_BASE = LABEL_LIMITS["texture"]
+_LABEL_BASE = _TEXTURE_BASE * LABEL_LIMITS["semantic"]  # label = instance * 256 + ...
 _BAND_SIZES = sorted({2 ** i for i in range(4, 31)} | {3 * 2 ** i for i in range(3, 30)})
 
 
@@ -93,7 +95,7 @@ def _slab(x0, y0, x1, y1, ox, oy, dx, dy):
 def _footprints(prim, ox, oy, dx, dy, normals: bool):
     """Return t_in, t_out, hit (and entry normals nx, ny) of column rays vs footprints.
 
-    ``prim`` (14, ...) columns of the prism table; all arguments broadcast together.
+    ``prim`` (12, ...) columns of the prism table; all arguments broadcast together.
     """
     cx, cy, hx, hy, kind = (prim[i] for i in (0, 1, 2, 3, 6))
     b_in, b_out, xface = _slab(cx - hx, cy - hy, cx + hx, cy + hy, ox, oy, dx, dy)
@@ -126,21 +128,20 @@ def _hole_columns(holes, ox, oy, dx, dy) -> torch.Tensor:
 
 def _candidate_fields(table, idx, valid, ox, oy, dx, dy):
     """Per-candidate rows for :func:`composite`: t_in, t_out, z0, z1, then the attributes
-    nx, ny, lambert, r, g, b, texture, scale, semantic, instance. ``table`` (N, 14, P),
+    nx, ny, r, g, b, texture scale, label (:func:`prim_table`). ``table`` (N, 12, P),
     ``idx`` / ``valid`` (N, ...) candidates; rays broadcast with ``idx``."""
     rows = table.gather(2, idx.flatten(1)[:, None].expand(-1, table.shape[1], -1))
-    rows = rows.view(idx.shape[0], -1, *idx.shape[1:]).unbind(1)  # 14 x (N, ...)
+    rows = rows.view(idx.shape[0], -1, *idx.shape[1:]).unbind(1)  # 12 x (N, ...)
     t_in, t_out, _, nx, ny = _footprints(rows, ox, oy, dx, dy, normals=True)
-    lambert = 0.62 + 0.3 * (nx * _LIGHT[0] + ny * _LIGHT[1]).clamp_min(0.0)
     return [torch.where(valid, t_in, INF), torch.where(valid, t_out, -INF), rows[4], rows[5],
-            nx, ny, lambert, *rows[7:]]
+            nx, ny, *rows[7:]]
 
 
 def _columns(table, bands, band_table, holes, storey_z, building_z, pose, cam_z, storey, dx,
              dy, s_top, s_bottom, k: int):
     """Candidates of every column and the first ``k`` of each in prism order (B, K, W).
 
-    ``bands`` (B, NB, Pb) and ``band_table`` (B, 14, NB, Pb): the prisms each band of
+    ``bands`` (B, NB, Pb) and ``band_table`` (B, 12, NB, Pb): the prisms each band of
     columns may see (:func:`band_prims`). Work is laid out (B, NB, Pb, bw), columns
     innermost, so reductions over prisms vectorise across columns. Returns the candidate
     fields (F, B, K, W), the band-local candidate keys (B, NB, Pb, bw) (the prism's
@@ -150,7 +151,7 @@ def _columns(table, bands, band_table, holes, storey_z, building_z, pose, cam_z,
     """
     bsz, nb, num = bands.shape
     ox, oy = pose[:, 0], pose[:, 1]
-    prims = band_table[..., None].unbind(1)  # 14 x (B, NB, Pb, 1)
+    prims = band_table[..., None].unbind(1)  # 12 x (B, NB, Pb, 1)
     t_in, _, hit = _footprints(prims, ox.view(-1, 1, 1, 1), oy.view(-1, 1, 1, 1),
                                dx.view(bsz, nb, 1, -1), dy.view(bsz, nb, 1, -1), normals=False)
     sz = torch.where((storey == 1)[:, None], storey_z[:, 1], storey_z[:, 0])  # no gather
@@ -259,7 +260,12 @@ def _pattern(tex, u, v, scale):
 def _shade(best, cap, sel, px, py, cam_z, dx, dy, slopes, cos_col, camera: Camera,
            depth_mode: str):
     """Per-pixel colour, depth and labels from :func:`composite`'s result (no hit: black)."""
-    nx, ny, lambert, r, g, b, tex, scale, semantic, instance = sel
+    nx, ny, r, g, b, scale, label = sel
+    instance = torch.floor(label * (1.0 / _LABEL_BASE))  # exact: powers of two
+    label = label - instance * _LABEL_BASE
+    semantic = torch.floor(label * (1.0 / _TEXTURE_BASE))
+    tex = label - semantic * _TEXTURE_BASE
+    lambert = 0.62 + 0.3 * (nx * _LIGHT[0] + ny * _LIGHT[1]).clamp_min(0.0)
     hitmask = torch.isfinite(best)
     t = torch.where(hitmask, best, torch.zeros_like(best))
     x, y, z = px + t * dx, py + t * dy, cam_z + t * slopes
@@ -320,12 +326,14 @@ class Renderer:
         self.camera, self.settings = camera, settings
         self._rays: dict[torch.device, _Rays] = {}
         self._band_size: dict[int, int] = {}  # batch -> prisms per band, only grows
-        stages = (_columns, _image, _column_chunk, _shade, _unpack_rgb)
+        stages = (_columns, _image, _column_chunk, _shade, _unpack_rgb, prim_table,
+                  band_visibility)
         if compile:  # _columns static: dynamic shapes ran it 2x slower; its prisms per
             # band only grow (few recompiles). The overflow stages see any column count.
             stages = (torch.compile(_columns, dynamic=False),
                       *(torch.compile(f) for f in stages[1:]))
-        self._columns, self._image, self._column_chunk, self._shade, self._unpack_rgb = stages
+        (self._columns, self._image, self._column_chunk, self._shade, self._unpack_rgb,
+         self._prim_table, self._band_visibility) = stages
 
     def __call__(self, sb: SceneBatch, pose: torch.Tensor, cam_z: torch.Tensor,
                  storey: torch.Tensor) -> dict[str, torch.Tensor]:
@@ -343,9 +351,10 @@ class Renderer:
         if pose.device not in self._rays:
             self._rays[pose.device] = _Rays(cam, pose.device)
         rays = self._rays[pose.device]
-        table = prim_table(sb)
+        table = self._prim_table(sb)
         bands, band_table = band_prims(sb, table, pose, rays, st.band_columns,
-                                       self._band_size.get(pose.shape[0], 0))
+                                       self._band_size.get(pose.shape[0], 0),
+                                       self._band_visibility)
         self._band_size[pose.shape[0]] = bands.shape[2]
         k = min(st.candidates, bands.shape[2])
         ang = pose[:, 2:3].double() - rays.angle
@@ -391,39 +400,66 @@ def render(sb: SceneBatch, pose: torch.Tensor, cam_z: torch.Tensor, storey: torc
 
 
 def prim_table(sb: SceneBatch) -> torch.Tensor:
-    """Return the (B, 14, P) float table of prisms: cx, cy, hx, hy, z0, z1, kind, r, g, b,
-    texture, texture scale, semantic, instance (one contiguous row per field)."""
+    """Return the (B, 12, P) float table of prisms: cx, cy, hx, hy, z0, z1, kind, r, g, b,
+    texture scale, label (one contiguous row per field). The label packs the integer
+    attributes into one float, (instance * 32 + semantic) * 8 + texture, exact below
+    2^24, so compositing carries one attribute for three."""
+    label = (sb.instance * (_LABEL_BASE // _TEXTURE_BASE) + sb.semantic) * _TEXTURE_BASE + \
+        sb.texture
     return torch.cat([sb.box, sb.z, sb.kind[..., None].float(), sb.color,
-                      sb.texture[..., None].float(), sb.texture_scale[..., None],
-                      sb.semantic[..., None].float(), sb.instance[..., None].float()],
+                      sb.texture_scale[..., None], label[..., None].float()],
                      -1).transpose(1, 2).contiguous()
 
 
+def band_visibility(box: torch.Tensor, kind: torch.Tensor, pose: torch.Tensor,
+                    centre: torch.Tensor, half: torch.Tensor
+                    ) -> tuple[torch.Tensor, torch.Tensor]:
+    """Return which prisms each band may see, (B, NB, P) bool, and every prism's place in
+    the band's stable partition (seen first, each part in prism order), (B, NB, P) int64.
+
+    ``box`` (B, P, 4) and ``kind`` (B, P) from the scene batch; ``centre`` / ``half``
+    (NB,) the bands' wedges relative to the heading. A prism is seen when its bounding
+    circle (radius r at distance d) meets the wedge widened by 1e-3 rad, or holds the
+    camera: the angle between its centre and the wedge's axis is at most
+    ``half + asin(r / d)``, tested on cosines (no per-band trigonometry).
+    """
+    v = box[..., :2] - pose[:, None, :2]  # (B, P, 2)
+    d = v.norm(dim=-1)
+    r = box[..., 2:].norm(dim=-1)
+    axis = pose[:, 2:3] - centre  # (B, NB) the wedge's axis in the world
+    along = v[:, None, :, 0] * torch.cos(axis)[..., None] + v[:, None, :, 1] * torch.sin(
+        axis)[..., None]  # d cos(angle to the axis), (B, NB, P)
+    s = (r / d.clamp_min(1e-6)).clamp(max=1.0)  # sin of the circle's half-angle
+    c = torch.sqrt(1.0 - s * s)
+    h = half + 1e-3  # the widened wedge: cos(h + spread) = cos h c - sin h s
+    bound = d[:, None] * (torch.cos(h)[:, None] * c[:, None] - torch.sin(h)[:, None] * s[:, None])
+    vis = ((d <= r + 1e-3)[:, None] | (along >= bound)) & (kind != PAD)[:, None]
+    seen = vis.long().cumsum(-1)  # seen prisms up to and including each one
+    ahead = seen[..., -1:] + torch.arange(vis.shape[-1], device=vis.device) - seen
+    return vis, torch.where(vis, seen - 1, ahead)
+
+
 def band_prims(sb: SceneBatch, table: torch.Tensor, pose: torch.Tensor, rays: _Rays,
-               band_columns: int, min_size: int = 0) -> tuple[torch.Tensor, torch.Tensor]:
+               band_columns: int, min_size: int = 0, visibility=band_visibility
+               ) -> tuple[torch.Tensor, torch.Tensor]:
     """Return, per band of adjacent columns, the prisms whose bounding circle meets the
     band's wedge of rays: indices (B, NB, Pb) in prism order and their table columns
-    (B, 14, NB, Pb).
+    (B, 12, NB, Pb).
 
     Exact: a dropped prism cannot meet any ray of the band. Pb is the largest count
     rounded up to 2^i or 3 * 2^i (few distinct shapes to compile), at least ``min_size``
-    (rows are padded with other, unseen prisms).
+    (rows are padded with other, unseen prisms). ``visibility``: :func:`band_visibility`
+    or its compiled twin.
     """
     width = rays.angle.shape[0]
     bw = max(c for c in range(1, min(band_columns, width) + 1) if width % c == 0)
     a = rays.angle.view(-1, bw)
     centre, half = ((a[:, 0] + a[:, -1]) / 2).float(), ((a[:, -1] - a[:, 0]) / 2).float()
-    v = sb.box[..., :2] - pose[:, None, :2]
-    d = v.norm(dim=-1)
-    r = sb.box[..., 2:].norm(dim=-1)
-    ang = (torch.atan2(v[..., 1], v[..., 0]) - pose[:, 2:3])[:, None] + centre[:, None]
-    delta = torch.atan2(torch.sin(ang), torch.cos(ang)).abs()  # (B, NB, P)
-    spread = torch.asin((r / d.clamp_min(1e-6)).clamp(max=1.0))[:, None]
-    vis = ((d <= r + 1e-3)[:, None] | (delta <= half[:, None] + spread + 1e-3)) & (
-        sb.kind != PAD)[:, None]
+    vis, place = visibility(sb.box, sb.kind, pose, centre, half)
     need = int(vis.sum(-1).max())
     size = min(sb.capacity, next(s for s in _BAND_SIZES if s >= max(need, min_size)))
-    order = torch.argsort((~vis).to(torch.int8), dim=-1, stable=True)[..., :size].contiguous()
+    prisms = torch.arange(vis.shape[-1], device=vis.device).expand_as(place)
+    order = torch.empty_like(place).scatter_(-1, place, prisms)[..., :size].contiguous()
     bsz, nb = order.shape[:2]
     band_table = table.gather(2, order.view(bsz, 1, -1).expand(-1, table.shape[1], -1))
     return order, band_table.view(bsz, -1, nb, size)

@@ -20,6 +20,8 @@ from torchnav.sim.scene import House
 PAD = 2  # primitive kind of an empty slot entry (never hit)
 MAX_HOLES = 2
 MAX_STOREYS = 2
+# the renderer packs texture, semantic and instance into one float32, exact below 2^24
+LABEL_LIMITS = {"texture": 8, "semantic": 32, "instance": 2 ** 24 // (8 * 32)}
 
 
 @dataclass(frozen=True)
@@ -86,6 +88,11 @@ class SceneBatch:
         for slot, house in zip(slots.tolist(), houses, strict=True):
             p = house.primitives
             n = p.num
+            for name, limit in LABEL_LIMITS.items():
+                values = getattr(p, name)
+                if n and not 0 <= values.min() <= values.max() < limit:
+                    raise ValueError(f"primitives.{name} must be in 0..{limit - 1}; "
+                                     f"got {values.min()}..{values.max()}")
             fill = SceneBatch.empty(1, out.capacity, dev)
             fill.box[0, :n] = torch.from_numpy(np.concatenate([p.center, p.half], 1)).float()
             fill.z[0, :n] = torch.from_numpy(p.z).float()
