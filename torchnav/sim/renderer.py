@@ -404,7 +404,7 @@ def prim_table(sb: SceneBatch) -> torch.Tensor:
     texture scale, label (one contiguous row per field). The label packs the integer
     attributes into one float, (instance * 32 + semantic) * 8 + texture, exact below
     2^24, so compositing carries one attribute for three."""
-    label = (sb.instance * (_LABEL_BASE // _TEXTURE_BASE) + sb.semantic) * _TEXTURE_BASE + \
+    label = (sb.instance * LABEL_LIMITS["semantic"] + sb.semantic) * _TEXTURE_BASE + \
         sb.texture
     return torch.cat([sb.box, sb.z, sb.kind[..., None].float(), sb.color,
                       sb.texture_scale[..., None], label[..., None].float()],
