@@ -49,13 +49,14 @@ def renderer_at(rev: str):
     return mod
 
 
-def ab_fps(base, store, scenes, batch: int, width: int, rounds: int) -> tuple[list, list]:
+def ab_fps(base, store, scenes, batch: int, width: int, rounds: int,
+           settings: current.RenderSettings) -> tuple[list, list]:
     """Return frames/s per round of the base and the current renderer."""
     pose, cam_z, houses = _poses(store, scenes, batch, np.random.default_rng(1))
     sb = SceneBatch.empty(batch, 64, torch.device("cpu")).write(torch.arange(batch), houses)
     storey = torch.zeros(batch, dtype=torch.long)
     cam = Camera(width, width * 3 // 4)
-    pair = (base.Renderer(cam, compile=True), current.Renderer(cam, compile=True))
+    pair = (base.Renderer(cam, compile=True), current.Renderer(cam, settings, compile=True))
     for _ in range(12):
         pose[:, 2] += 1.1
         a, b = (r(sb, pose, cam_z, storey) for r in pair)
@@ -79,8 +80,11 @@ def main() -> None:
     ap.add_argument("--base", required=True, help="git revision to compare against")
     ap.add_argument("--batch", type=int, nargs="+", default=[32, 8])
     ap.add_argument("--width", type=int, default=160)
-    ap.add_argument("--rounds", type=int, default=4)
+    ap.add_argument("--rounds", type=int, default=8)
+    ap.add_argument("--band-prisms", type=int, default=current.RenderSettings.band_prisms,
+                    help="the current renderer's RenderSettings.band_prisms")
     args = ap.parse_args()
+    settings = current.RenderSettings(band_prisms=args.band_prisms)
     keep_freed_memory()
     torch.set_num_threads(2)
     torch._dynamo.config.cache_size_limit = 64
@@ -88,13 +92,15 @@ def main() -> None:
     store, scenes = SceneStore(), sorted(load_split("val").scenes)
     lines = [f"# renderer A/B vs {args.base} ({time.strftime('%Y-%m-%d')}, "
              f"{platform.machine()}, 2 threads, torch {torch.__version__}, CPU, compiled, "
-             f"{args.width}x{args.width * 3 // 4}, best of {args.rounds} interleaved rounds; "
-             "outputs bit-identical)", "",
-             "| B | base frames/s | current frames/s | ratio |", "|---|---|---|---|"]
+             f"{args.width}x{args.width * 3 // 4}, {args.rounds} interleaved rounds; "
+             f"current: {settings}; outputs bit-identical)", "",
+             "| B | base frames/s (best) | current frames/s (best) | ratio of bests | "
+             "median ratio per round |", "|---|---|---|---|---|"]
     for batch in args.batch:
-        old, new = ab_fps(base, store, scenes, batch, args.width, args.rounds)
+        old, new = ab_fps(base, store, scenes, batch, args.width, args.rounds, settings)
         lines.append(f"| {batch} | {max(old):.0f} | {max(new):.0f} | "
-                     f"{max(new) / max(old):.2f} |")
+                     f"{max(new) / max(old):.2f} | "
+                     f"{float(np.median(np.divide(new, old))):.2f} |")
         print(lines[-1], flush=True)
     text = "\n".join(lines) + "\n"
     RESULTS.parent.mkdir(exist_ok=True)

@@ -9,7 +9,7 @@ from torchnav.sim.camera import Camera
 from torchnav.sim.house import generate_house
 from torchnav.sim.occupancy import nav_grid
 from torchnav.sim.reference_tracer import trace_reference
-from torchnav.sim.renderer import RenderSettings, render
+from torchnav.sim.renderer import Rays, RenderSettings, band_prims, prim_table, render
 from torchnav.sim.scene import PrimitiveList
 from torchnav.sim.scene_batch import SceneBatch
 
@@ -166,22 +166,30 @@ def test_more_candidates_than_visible_prisms():
     assert (out["semantic_gt"] == BACKGROUND).all()  # outside, looking away: nothing
 
 
-@pytest.mark.parametrize("candidates", [1, 2])
-def test_overflow_columns_match_reference_tracer(candidates):
-    """With 1 or 2 first-pass candidates most columns go through the overflow re-render."""
+@pytest.mark.parametrize("candidates,band_prisms", [(1, 48), (2, 48), (8, 1)])
+def test_overflow_columns_match_reference_tracer(candidates, band_prisms):
+    """With 1 or 2 first-pass candidates most columns go through the overflow re-render;
+    with 1 prism per band (16, the smallest table) so do the crowded bands' columns."""
     house = generate_house(11)
     sb = _batch(house)
     f = CAM.focal
     cos_col = f / np.hypot(f, np.arange(CAM.width) + 0.5 - CAM.width / 2)
+    settings = RenderSettings(candidates=candidates, band_prisms=band_prisms)
+    crowded = 0
     for x, y, yaw, fz, storey in _random_poses(house, np.random.default_rng(7), 3):
-        out = render(sb, torch.tensor([[x, y, yaw]]), torch.tensor([fz + 0.88]),
-                     torch.tensor([storey]), CAM, RenderSettings(candidates=candidates))
+        pose = torch.tensor([[x, y, yaw]])
+        culled = band_prims(sb, prim_table(sb), pose, Rays(CAM, pose.device),
+                            settings.band_columns, band_prisms)
+        crowded += int((culled.seen > culled.prims.shape[2]).sum())
+        out = render(sb, pose, torch.tensor([fz + 0.88]), torch.tensor([storey]), CAM,
+                     settings)
         ref = trace_reference(house.primitives, (x, y, yaw), fz + 0.88, CAM)
         depth = out["hit_distance"][0].numpy() * cos_col[None]
         assert np.abs(depth - ref["depth"]).max() < 1e-3
         clear = ~ref["ambiguous"]
         assert (out["semantic_gt"][0].numpy() == ref["semantic"])[clear].all()
         assert (out["instance_gt"][0].numpy() == ref["instance"])[clear].all()
+    assert (crowded > 0) == (band_prisms == 1)
 
 
 def test_scene_batch_refuses_labels_the_renderer_cannot_pack():

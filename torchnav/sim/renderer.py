@@ -10,8 +10,10 @@ occluder are the column's candidates, and the first ``K`` of them in prism order
 kept. Each pixel then intersects its own 3-D ray with those ``K`` intervals and the
 prisms' height ranges, keeps the nearest hit (ties: lowest prism index) and is shaded
 in the same fused pass. The rare columns with more than ``K`` candidates are rendered
-again from all their candidates, ``K`` at a time, so the result is exact for the
-scene model.
+again from all their candidates, ``K`` at a time, and so are the columns of the rare
+bands that see more prisms than the first pass holds (every band is padded to the
+largest, so one crowded view would otherwise slow the whole batch): the result is
+exact for the scene model.
 
 >>> import torch
 >>> from torchnav.sim.house import generate_house
@@ -27,6 +29,7 @@ scene model.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import torch
 
@@ -41,31 +44,35 @@ DEPTH_OUT_OF_RANGE = ("clip", "zero")
 _LIGHT = (0.45, 0.3)
 _TEXTURE_BASE = LABEL_LIMITS["texture"]
 _LABEL_BASE = _TEXTURE_BASE * LABEL_LIMITS["semantic"]  # label = instance * 256 + ...
+_ATTRIBUTES = 7  # carried through compositing: nx, ny, r, g, b, texture scale, label
 _BAND_SIZES = sorted({2 ** i for i in range(4, 31)} | {3 * 2 ** i for i in range(3, 30)})
 
 
 @dataclass(frozen=True)
 class RenderSettings:
     """Renderer options: candidates per column in the first pass, pixels per pass (larger
-    batches are rendered in slices of whole envs), columns per culling band,
+    batches are rendered in slices of whole envs), columns per culling band, prisms per
+    band in the first pass (columns of bands that see more are re-rendered),
     out-of-range depth."""
 
     candidates: int = 8
     pixels_per_pass: int = 32 * 640 * 480
     band_columns: int = 16
+    band_prisms: int = 32
     depth_out_of_range: str = "clip"  # Habitat clips depth to [min_depth, max_depth]
 
     def __post_init__(self) -> None:
-        if min(self.candidates, self.pixels_per_pass, self.band_columns) < 1:
-            raise ValueError(f"candidates={self.candidates}, pixels_per_pass="
-                             f"{self.pixels_per_pass}, band_columns={self.band_columns}: "
-                             "all must be >= 1")
+        sizes = dict(candidates=self.candidates, pixels_per_pass=self.pixels_per_pass,
+                     band_columns=self.band_columns, band_prisms=self.band_prisms)
+        if min(sizes.values()) < 1:
+            raise ValueError(", ".join(f"{k}={v}" for k, v in sizes.items()) +
+                             ": all must be >= 1")
         if self.depth_out_of_range not in DEPTH_OUT_OF_RANGE:
             raise ValueError(f"depth_out_of_range={self.depth_out_of_range!r}; "
                              f"allowed: {list(DEPTH_OUT_OF_RANGE)}")
 
 
-class _Rays:
+class Rays:
     """Per-camera constants: column angle offsets (W,) float64, z-depth factor (W,), and the
     rise per horizontal metre of every pixel ray and its inverse (H, W)."""
 
@@ -147,7 +154,9 @@ def _columns(table, bands, band_table, holes, storey_z, building_z, pose, cam_z,
     fields (F, B, K, W), the band-local candidate keys (B, NB, Pb, bw) (the prism's
     band index as float, Pb where not a candidate) and the (B, W) candidate count.
     ``dx``, ``dy`` (B, W) are the column ray directions (computed outside: compiled, the
-    float64 cos / sin would be recomputed, unvectorised, for every prism).
+    float64 cos / sin would be recomputed, unvectorised, for every prism); ``s_top``,
+    ``s_bottom`` the rise per metre of the columns' top and bottom rays, broadcasting to
+    (B, NB, 1, bw).
     """
     bsz, nb, num = bands.shape
     ox, oy = pose[:, 0], pose[:, 1]
@@ -159,8 +168,8 @@ def _columns(table, bands, band_table, holes, storey_z, building_z, pose, cam_z,
     lo = torch.where(holes, building_z[:, :1], sz[:, :1]).view(bsz, nb, 1, -1)
     hi = torch.where(holes, building_z[:, 1:], sz[:, 1:]).view(bsz, nb, 1, -1)
     h = cam_z.view(-1, 1, 1, 1)
-    cone_lo = torch.maximum(h + s_bottom.view(nb, 1, -1) * t_in, lo)
-    cone_hi = torch.minimum(h + s_top.view(nb, 1, -1) * t_in, hi)
+    cone_lo = torch.maximum(h + s_bottom * t_in, lo)
+    cone_hi = torch.minimum(h + s_top * t_in, hi)
     occluder = hit & (t_in > _EPS) & (prims[4] <= cone_lo) & (prims[5] >= cone_hi)
     t_occ = torch.where(occluder, t_in, torch.full_like(t_in, INF)).amin(2, keepdim=True)
     t_occ = t_occ.clamp_max(torch.finfo(torch.float32).max)  # so t_hit <= t_occ means a hit
@@ -200,11 +209,8 @@ def composite(fields, cam_z, inv_slope, state=None):
     """
     t_in, t_out, z0, z1, *attrs = fields
     if state is None:
-        shape = torch.broadcast_shapes(t_in[:, 0].unsqueeze(1).shape, inv_slope.shape)
-        best = torch.full(shape, INF, device=t_in.device)
-        zero = torch.zeros(shape, device=t_in.device)
-        state = best, torch.zeros(shape, dtype=torch.bool, device=t_in.device), [zero] * len(
-            attrs)
+        state = blank_state(torch.broadcast_shapes(t_in[:, 0].unsqueeze(1).shape,
+                                                   inv_slope.shape), t_in.device)
     best, cap, sel = state
     compiled = torch.compiler.is_compiling()
     kidx = torch.full(best.shape, -1, device=best.device)  # -1: kept from ``state``
@@ -228,6 +234,13 @@ def composite(fields, cam_z, inv_slope, state=None):
         got, kidx = kidx >= 0, kidx.clamp_min(0)
         sel = [torch.where(got, f.gather(1, kidx), s) for f, s in zip(attrs, sel, strict=True)]
     return best, cap, sel
+
+
+def blank_state(shape, device) -> tuple:
+    """:func:`composite`'s state before any candidate: no hit anywhere."""
+    zero = torch.zeros(shape, device=device)
+    return (torch.full(shape, INF, device=device),
+            torch.zeros(shape, dtype=torch.bool, device=device), [zero] * _ATTRIBUTES)
 
 
 def _hash(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
@@ -307,7 +320,26 @@ def _overflow_columns(key, bands, count, k: int):
     return ob, ow, count[ob, ow][:, None], order
 
 
-def _column_chunk(rows, idx, valid, px, py, cz, dx, dy, inv_slope, state=None):
+def _crowded_columns(table, order, eb, band, width: int, holes, storey_z, building_z, pose,
+                     cam_z, storey, dx, dy, s_top, s_bottom, k: int):
+    """:func:`_columns` for the bands ``(eb, band)`` that saw more prisms than the first
+    pass held, one band per row, from the first ``width`` prisms of their ``order``
+    (:class:`BandPrisms`); returns its results and those prisms (Nb, 1, width). Compiled
+    on its own, with dynamic shapes (the crowded bands vary in number)."""
+    bsz, nb, _ = order.shape
+    wide, rows = order[eb, band, None, :width], table[eb]
+    dx, dy = (d.view(bsz, nb, -1)[eb, band] for d in (dx, dy))
+    return *_columns(rows, wide, rows.gather(2, wide.expand(-1, rows.shape[1], -1))[:, :, None],
+                     holes[eb], storey_z[eb], building_z[eb], pose[eb], cam_z[eb], storey[eb],
+                     dx, dy, s_top[0, band, None], s_bottom[0, band, None], k), wide
+
+
+def _padded(idx: torch.Tensor, width: int) -> torch.Tensor:
+    """(N, width) ``idx`` padded with its first column (the padding is masked out)."""
+    return torch.cat([idx, idx[:, :1].expand(-1, width - idx.shape[1])], 1)
+
+
+def _column_chunk(rows, idx, valid, px, py, cz, dx, dy, inv_slope, state):
     """Composite N single columns (N, H) with their candidates ``idx`` (N, <= K)."""
     return composite(_candidate_fields(rows, idx, valid, px, py, dx, dy), cz, inv_slope, state)
 
@@ -324,16 +356,17 @@ class Renderer:
     def __init__(self, camera: Camera = Camera(), settings: RenderSettings = RenderSettings(),
                  compile: bool = False):
         self.camera, self.settings = camera, settings
-        self._rays: dict[torch.device, _Rays] = {}
+        self._rays: dict[torch.device, Rays] = {}
         self._band_size: dict[int, int] = {}  # batch -> prisms per band, only grows
-        stages = (_columns, _image, _column_chunk, _shade, _unpack_rgb, prim_table,
-                  band_visibility)
+        stages = (_columns, _image, _crowded_columns, _column_chunk, _shade, _unpack_rgb,
+                  prim_table, band_visibility)
         if compile:  # _columns static: dynamic shapes ran it 2x slower; its prisms per
-            # band only grow (few recompiles). The overflow stages see any column count.
+            # band only grow (few recompiles). The later stages see any column count.
             stages = (torch.compile(_columns, dynamic=False),
-                      *(torch.compile(f) for f in stages[1:]))
-        (self._columns, self._image, self._column_chunk, self._shade, self._unpack_rgb,
-         self._prim_table, self._band_visibility) = stages
+                      torch.compile(_image), torch.compile(_crowded_columns, dynamic=True),
+                      *(torch.compile(f) for f in stages[3:]))
+        (self._columns, self._image, self._crowded_columns, self._column_chunk, self._shade,
+         self._unpack_rgb, self._prim_table, self._band_visibility) = stages
 
     def __call__(self, sb: SceneBatch, pose: torch.Tensor, cam_z: torch.Tensor,
                  storey: torch.Tensor) -> dict[str, torch.Tensor]:
@@ -349,28 +382,42 @@ class Renderer:
     def _render(self, sb, pose, cam_z, storey):
         cam, st = self.camera, self.settings
         if pose.device not in self._rays:
-            self._rays[pose.device] = _Rays(cam, pose.device)
+            self._rays[pose.device] = Rays(cam, pose.device)
         rays = self._rays[pose.device]
         table = self._prim_table(sb)
-        bands, band_table = band_prims(sb, table, pose, rays, st.band_columns,
-                                       self._band_size.get(pose.shape[0], 0),
-                                       self._band_visibility)
-        self._band_size[pose.shape[0]] = bands.shape[2]
-        k = min(st.candidates, bands.shape[2])
+        culled = band_prims(sb, table, pose, rays, st.band_columns, st.band_prisms,
+                            self._band_size.get(pose.shape[0], 0), self._band_visibility)
+        self._band_size[pose.shape[0]] = culled.prims.shape[2]
+        bsz, nb, size = culled.prims.shape
+        k, bw = min(st.candidates, size), cam.width // nb
         ang = pose[:, 2:3].double() - rays.angle
         dx, dy = torch.cos(ang).float(), torch.sin(ang).float()
+        slopes = rays.slopes[0].view(1, nb, 1, bw), rays.slopes[-1].view(1, nb, 1, bw)
         fields, key, count = self._columns(
-            table, bands, band_table, sb.holes, sb.storey_z, sb.building_z, pose, cam_z, storey,
-            dx, dy, rays.slopes[0], rays.slopes[-1], k)
+            table, culled.prims, culled.table, sb.holes, sb.storey_z, sb.building_z, pose,
+            cam_z, storey, dx, dy, *slopes, k)
+        eb, band = torch.nonzero(culled.seen > size, as_tuple=True)
+        count = count.view(bsz, nb, bw).index_put((eb, band), torch.zeros((), dtype=count.dtype))
+        over = [_overflow_columns(key, culled.prims, count.view(bsz, -1), k)]
+        if eb.numel():  # the crowded bands again, from all the prisms they see
+            more, key, count, wide = self._crowded_columns(
+                table, culled.order, eb, band, _table_size(culled.most, sb.capacity), sb.holes,
+                sb.storey_z, sb.building_z, pose, cam_z, storey, dx, dy, *slopes, k)
+            fields.view(*fields.shape[:3], nb, bw)[:, eb, :, band] = more.transpose(0, 1)
+            ob, ow, n, order = _overflow_columns(key, wide, count, k)
+            over.append((eb[ob], band[ob] * bw + ow, n, order))
         out = self._image(fields, pose, cam_z, dx, dy, rays.slopes, rays.inv_slope,
                           rays.cos_col, cam, st.depth_out_of_range)
-        ob, ow, n, order = _overflow_columns(key, bands, count, k)
-        if ob.numel():  # re-render the columns with more than k candidates
-            rows, state = table[ob], None
+        width = -(-max(o[3].shape[1] for o in over) // k) * k
+        ob, ow, n = (torch.cat([o[i] for o in over]) for i in range(3))
+        order = torch.cat([_padded(o[3], width) for o in over])
+        if ob.numel():  # re-render the columns the first pass could not finish
+            rows = table[ob]
             ray = (pose[ob, 0, None], pose[ob, 1, None], cam_z[ob, None], dx[ob, ow, None],
                    dy[ob, ow, None])
+            state = blank_state((ob.numel(), cam.height), pose.device)
             for start in range(0, int(n.max()), k):  # chunks in Python: no recompiles
-                valid = torch.arange(start, min(start + k, order.shape[1]), device=n.device) < n
+                valid = torch.arange(start, start + k, device=n.device) < n
                 state = self._column_chunk(rows, order[:, start:start + k], valid, *ray,
                                            rays.inv_slope.t()[ow], state)
             res = self._shade(*state, ray[0], ray[1], ray[2], ray[3], ray[4],
@@ -411,6 +458,12 @@ def prim_table(sb: SceneBatch) -> torch.Tensor:
                      -1).transpose(1, 2).contiguous()
 
 
+def _table_size(need: int, capacity: int) -> int:
+    """``need`` rounded up to 2^i or 3 * 2^i (few distinct shapes to compile), at most
+    ``capacity``."""
+    return min(capacity, next(s for s in _BAND_SIZES if s >= need))
+
+
 def band_visibility(box: torch.Tensor, kind: torch.Tensor, pose: torch.Tensor,
                     centre: torch.Tensor, half: torch.Tensor
                     ) -> tuple[torch.Tensor, torch.Tensor]:
@@ -439,27 +492,42 @@ def band_visibility(box: torch.Tensor, kind: torch.Tensor, pose: torch.Tensor,
     return vis, torch.where(vis, seen - 1, ahead)
 
 
-def band_prims(sb: SceneBatch, table: torch.Tensor, pose: torch.Tensor, rays: _Rays,
-               band_columns: int, min_size: int = 0, visibility=band_visibility
-               ) -> tuple[torch.Tensor, torch.Tensor]:
-    """Return, per band of adjacent columns, the prisms whose bounding circle meets the
-    band's wedge of rays: indices (B, NB, Pb) in prism order and their table columns
-    (B, 12, NB, Pb).
+class BandPrisms(NamedTuple):
+    """What each band of columns may see (:func:`band_prims`): ``prims`` (B, NB, Pb) and
+    ``table`` (B, 12, NB, Pb) for the first pass, ``order`` (B, NB, P) every prism (the
+    ``seen`` (B, NB) seen ones first, each part in prism order), ``most`` the largest
+    ``seen``."""
 
-    Exact: a dropped prism cannot meet any ray of the band. Pb is the largest count
-    rounded up to 2^i or 3 * 2^i (few distinct shapes to compile), at least ``min_size``
-    (rows are padded with other, unseen prisms). ``visibility``: :func:`band_visibility`
-    or its compiled twin.
+    prims: torch.Tensor
+    table: torch.Tensor
+    order: torch.Tensor
+    seen: torch.Tensor
+    most: int
+
+
+def band_prims(sb: SceneBatch, table: torch.Tensor, pose: torch.Tensor, rays: Rays,
+               band_columns: int, band_prisms: int = RenderSettings.band_prisms, min_size: int = 0,
+               visibility=band_visibility) -> BandPrisms:
+    """Return, per band of adjacent columns, the prisms whose bounding circle meets the
+    band's wedge of rays, in prism order.
+
+    Exact: a dropped prism cannot meet any ray of the band. The first pass holds Pb per
+    band: the largest count, capped at ``band_prisms`` (bands that see more are left to
+    the re-render) and at least ``min_size``, rounded up to 2^i or 3 * 2^i (few distinct
+    shapes to compile); rows are padded with other, unseen prisms. ``visibility``:
+    :func:`band_visibility` or its compiled twin.
     """
     width = rays.angle.shape[0]
     bw = max(c for c in range(1, min(band_columns, width) + 1) if width % c == 0)
     a = rays.angle.view(-1, bw)
     centre, half = ((a[:, 0] + a[:, -1]) / 2).float(), ((a[:, -1] - a[:, 0]) / 2).float()
     vis, place = visibility(sb.box, sb.kind, pose, centre, half)
-    need = int(vis.sum(-1).max())
-    size = min(sb.capacity, next(s for s in _BAND_SIZES if s >= max(need, min_size)))
+    seen = vis.sum(-1)
+    most = int(seen.max())
+    size = _table_size(max(min(most, band_prisms), min_size), sb.capacity)
     prisms = torch.arange(vis.shape[-1], device=vis.device).expand_as(place)
-    order = torch.empty_like(place).scatter_(-1, place, prisms)[..., :size].contiguous()
+    order = torch.empty_like(place).scatter_(-1, place, prisms)
+    first = order[..., :size].contiguous()
     bsz, nb = order.shape[:2]
-    band_table = table.gather(2, order.view(bsz, 1, -1).expand(-1, table.shape[1], -1))
-    return order, band_table.view(bsz, -1, nb, size)
+    band_table = table.gather(2, first.view(bsz, 1, -1).expand(-1, table.shape[1], -1))
+    return BandPrisms(first, band_table.view(bsz, -1, nb, size), order, seen, most)
