@@ -4,11 +4,12 @@
     python benchmarks/sim_throughput.py --quick    # fewer repetitions
 
 Render: B in {1, 8, 32} at 160x120 and 640x480, eager and ``torch.compile``d, on
-random navigable poses in val houses (each env its own house). Env: B = 16 envs
-stepping random actions with RenderRGBD (render + collision + bookkeeping), eager and
-compiled renderer. glibc's allocator handing big buffers back to the OS after every
-frame costs up to 1.5x here, so the script turns that off with ``mallopt`` (as
-``MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=...`` would); ``--default-malloc`` keeps it.
+random navigable poses in val houses (each env its own house), best of 3 timed
+rounds. Env: B = 16 envs stepping random actions with RenderRGBD (render + collision +
+bookkeeping), eager and compiled renderer. glibc's allocator handing big buffers back
+to the OS after every frame costs up to 1.5x here, so the script turns that off with
+``mallopt`` (as ``MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=...`` would);
+``--default-malloc`` keeps it.
 """
 
 from __future__ import annotations
@@ -49,7 +50,8 @@ def _poses(store: SceneStore, scenes: list[str], batch: int, rng):
     return torch.tensor(poses, dtype=torch.float32), torch.tensor(zs), houses
 
 
-def render_fps(store, scenes, batch, width, compiled, reps) -> float:
+def render_fps(store, scenes, batch, width, compiled, reps, rounds: int = 3) -> float:
+    """Best frames/s of ``rounds`` timed rounds of ``reps`` batches (after a warm-up)."""
     rng = np.random.default_rng(batch * 7 + width)
     pose, cam_z, houses = _poses(store, scenes, batch, rng)
     sb = SceneBatch.empty(batch, 64, torch.device("cpu")).write(torch.arange(batch), houses)
@@ -58,11 +60,14 @@ def render_fps(store, scenes, batch, width, compiled, reps) -> float:
     for _ in range(12):  # warm-up, two turns: compilation, recompiles as the cull size grows
         pose[:, 2] += 1.1
         r(sb, pose, cam_z, storey)
-    t0 = time.perf_counter()
-    for _ in range(reps):
-        pose[:, 2] += 0.5
-        r(sb, pose, cam_z, storey)
-    return batch * reps / (time.perf_counter() - t0)
+    best = 0.0
+    for _ in range(rounds):  # the best round: load from other jobs only ever slows one
+        t0 = time.perf_counter()
+        for _ in range(reps):
+            pose[:, 2] += 0.5
+            r(sb, pose, cam_z, storey)
+        best = max(best, batch * reps / (time.perf_counter() - t0))
+    return best
 
 
 def env_steps(batch, compiled, reps) -> float:
@@ -104,7 +109,7 @@ def main() -> None:
     for compiled in (False, True):
         for width in (160, 640):
             for batch in (1, 8, 32):
-                reps = max(2, (40 if width == 160 else 6) // batch) if not args.quick else 2
+                reps = max(2, (96 if width == 160 else 6) // batch) if not args.quick else 2
                 fps = render_fps(store, scenes, batch, width, compiled, reps)
                 rows.append((f"render {width}x{width * 3 // 4}", batch, compiled, fps,
                              "frames/s"))

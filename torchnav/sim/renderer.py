@@ -325,7 +325,7 @@ def _crowded_columns(table, order, eb, band, width: int, holes, storey_z, buildi
     """:func:`_columns` for the bands ``(eb, band)`` that saw more prisms than the first
     pass held, one band per row, from the first ``width`` prisms of their ``order``
     (:class:`BandPrisms`); returns its results and those prisms (Nb, 1, width). Compiled
-    on its own, with dynamic shapes (the crowded bands vary in number)."""
+    on its own, with a dynamic Nb (the number of crowded bands varies)."""
     bsz, nb, _ = order.shape
     wide, rows = order[eb, band, None, :width], table[eb]
     dx, dy = (d.view(bsz, nb, -1)[eb, band] for d in (dx, dy))
@@ -361,9 +361,10 @@ class Renderer:
         stages = (_columns, _image, _crowded_columns, _column_chunk, _shade, _unpack_rgb,
                   prim_table, band_visibility)
         if compile:  # _columns static: dynamic shapes ran it 2x slower; its prisms per
-            # band only grow (few recompiles). The later stages see any column count.
+            # band only grow (few recompiles). _crowded_columns: static but for the number
+            # of crowded bands (20% faster than all dynamic). The rest see any column count.
             stages = (torch.compile(_columns, dynamic=False),
-                      torch.compile(_image), torch.compile(_crowded_columns, dynamic=True),
+                      torch.compile(_image), torch.compile(_crowded_columns, dynamic=False),
                       *(torch.compile(f) for f in stages[3:]))
         (self._columns, self._image, self._crowded_columns, self._column_chunk, self._shade,
          self._unpack_rgb, self._prim_table, self._band_visibility) = stages
@@ -400,6 +401,10 @@ class Renderer:
         count = count.view(bsz, nb, bw).index_put((eb, band), torch.zeros((), dtype=count.dtype))
         over = [_overflow_columns(key, culled.prims, count.view(bsz, -1), k)]
         if eb.numel():  # the crowded bands again, from all the prisms they see
+            if eb.numel() == 1:  # a dynamic size of 1 would be specialised (a recompile)
+                eb, band = eb.repeat(2), band.repeat(2)
+            torch._dynamo.mark_dynamic(eb, 0)
+            torch._dynamo.mark_dynamic(band, 0)
             more, key, count, wide = self._crowded_columns(
                 table, culled.order, eb, band, _table_size(culled.most, sb.capacity), sb.holes,
                 sb.storey_z, sb.building_z, pose, cam_z, storey, dx, dy, *slopes, k)
