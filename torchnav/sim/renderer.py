@@ -237,10 +237,11 @@ def composite(fields, cam_z, inv_slope, state=None):
 
 
 def blank_state(shape, device) -> tuple:
-    """:func:`composite`'s state before any candidate: no hit anywhere."""
-    zero = torch.zeros(shape, device=device)
+    """:func:`composite`'s state before any candidate: no hit anywhere (the attributes
+    are distinct tensors: aliased ones would be a different graph to dynamo)."""
     return (torch.full(shape, INF, device=device),
-            torch.zeros(shape, dtype=torch.bool, device=device), [zero] * _ATTRIBUTES)
+            torch.zeros(shape, dtype=torch.bool, device=device),
+            [torch.zeros(shape, device=device) for _ in range(_ATTRIBUTES)])
 
 
 def _hash(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
@@ -403,8 +404,8 @@ class Renderer:
         if eb.numel():  # the crowded bands again, from all the prisms they see
             if eb.numel() == 1:  # a dynamic size of 1 would be specialised (a recompile)
                 eb, band = eb.repeat(2), band.repeat(2)
-            torch._dynamo.mark_dynamic(eb, 0)
-            torch._dynamo.mark_dynamic(band, 0)
+            for t, dim in ((eb, 0), (band, 0), (table, 2), (culled.order, 2)):  # and P: the
+                torch._dynamo.mark_dynamic(t, dim)  # capacity grows with the houses seen
             more, key, count, wide = self._crowded_columns(
                 table, culled.order, eb, band, _table_size(culled.most, sb.capacity), sb.holes,
                 sb.storey_z, sb.building_z, pose, cam_z, storey, dx, dy, *slopes, k)
