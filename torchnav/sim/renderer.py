@@ -359,6 +359,8 @@ class Renderer:
         self.camera, self.settings = camera, settings
         self._rays: dict[torch.device, Rays] = {}
         self._band_size: dict[int, int] = {}  # batch -> prisms per band, only grows
+        self._crowded_size: dict[int, int] = {}  # the same for crowded bands (compiles
+        # stay few and early: a size first seen late would compile inside a timed run)
         stages = (_columns, _image, _crowded_columns, _column_chunk, _shade, _unpack_rgb,
                   prim_table, band_visibility)
         if compile:  # _columns static: dynamic shapes ran it 2x slower; its prisms per
@@ -406,8 +408,11 @@ class Renderer:
                 eb, band = eb.repeat(2), band.repeat(2)
             for t, dim in ((eb, 0), (band, 0), (table, 2), (culled.order, 2)):  # and P: the
                 torch._dynamo.mark_dynamic(t, dim)  # capacity grows with the houses seen
+            width = max(_table_size(culled.most, sb.capacity),
+                        min(self._crowded_size.get(bsz, 0), sb.capacity))
+            self._crowded_size[bsz] = width
             more, key, count, wide = self._crowded_columns(
-                table, culled.order, eb, band, _table_size(culled.most, sb.capacity), sb.holes,
+                table, culled.order, eb, band, width, sb.holes,
                 sb.storey_z, sb.building_z, pose, cam_z, storey, dx, dy, *slopes, k)
             fields.view(*fields.shape[:3], nb, bw)[:, eb, :, band] = more.transpose(0, 1)
             ob, ow, n, order = _overflow_columns(key, wide, count, k)
