@@ -419,18 +419,19 @@ class Renderer:
             over.append((eb[ob], band[ob] * bw + ow, n, order))
         out = self._image(fields, pose, cam_z, dx, dy, rays.slopes, rays.inv_slope,
                           rays.cos_col, cam, st.depth_out_of_range)
-        width = -(-max(o[3].shape[1] for o in over) // k) * k
+        chunked = -(-max(o[3].shape[1] for o in over) // k) * k  # a multiple of k
         ob, ow, n = (torch.cat([o[i] for o in over]) for i in range(3))
-        order = torch.cat([_padded(o[3], width) for o in over])
+        order = torch.cat([_padded(o[3], chunked) for o in over])
         if ob.numel():  # re-render the columns the first pass could not finish
             rows = table[ob]
             ray = (pose[ob, 0, None], pose[ob, 1, None], cam_z[ob, None], dx[ob, ow, None],
                    dy[ob, ow, None])
             state = blank_state((ob.numel(), cam.height), pose.device)
+            inv_slope = rays.inv_slope.t()[ow]  # once, not per chunk
             for start in range(0, int(n.max()), k):  # chunks in Python: no recompiles
                 valid = torch.arange(start, start + k, device=n.device) < n
                 state = self._column_chunk(rows, order[:, start:start + k], valid, *ray,
-                                           rays.inv_slope.t()[ow], state)
+                                           inv_slope, state)
             res = self._shade(*state, ray[0], ray[1], ray[2], ray[3], ray[4],
                               rays.slopes.t()[ow], rays.cos_col[ow, None], cam,
                               st.depth_out_of_range)
