@@ -255,3 +255,46 @@ def test_pretrained_vit_weights_resize_patches_and_positions(tmp_path):
     r = torch.nn.functional.conv2d(x_ref, ref.conv_proj.weight)
     n = torch.nn.functional.conv2d(x_new, net.conv_proj.weight)
     assert torch.allclose(r, n, rtol=0.05, atol=0.05)
+
+
+def _quadrant_bandit(n: int, size: int, g: torch.Generator) -> tuple[TensorDict, torch.Tensor]:
+    """One-step episodes whose map is dark but for one bright quadrant; the right action
+    is the corner candidate inside it (candidates are (row, col) fractions)."""
+    right = torch.randint(0, 4, (n,), generator=g)
+    rgb = torch.zeros(n, 1, 3, size, size, dtype=torch.uint8)
+    half = size // 2
+    for i, c in enumerate(right.tolist()):
+        r0, c0 = half * (c // 2), half * (c % 2)
+        rgb[i, 0, :, r0:r0 + half, c0:c0 + half] += 200
+    obs = {keys.MAP_RGB: rgb, keys.ORIENTATION: torch.zeros(n, 1, dtype=torch.long),
+           keys.GOAL_CATEGORY: torch.zeros(n, 1, dtype=torch.long)}
+    return TensorDict({**obs, "next": TensorDict(
+        {**obs, "done": torch.ones(n, 1, 1, dtype=torch.bool),
+         "terminated": torch.ones(n, 1, 1, dtype=torch.bool)}, [n, 1])}, [n, 1]), right
+
+
+def test_ppo_learns_a_contextual_bandit_from_the_map():
+    """The whole update (sampled actions, GAE, clipped loss, Adam) must learn which corner
+    the map points at: reward 1 for the corner in the bright quadrant, else 0."""
+    torch.manual_seed(0)
+    g = torch.Generator().manual_seed(0)
+    ac = ActorCritic(PolicySpec(action="discrete", network="semexp", map_size=48))
+    upd = PPOUpdate(ac, PPOSettings(lr=3e-3, epochs=4, minibatch=64))
+
+    def right_probability(td, right):
+        with torch.no_grad():
+            logits = ac.policy(td.clone())["logits"][:, 0]
+        return float(logits.softmax(-1).gather(1, right[:, None]).mean())
+
+    test, test_right = _quadrant_bandit(64, 48, g)
+    probs = [right_probability(test, test_right)]
+    for _ in range(16):
+        batch, right = _quadrant_bandit(64, 48, g)
+        ac.act(batch)
+        hit = batch[keys.GOAL_INDEX][:, 0] == right
+        batch["next", "reward"] = hit.float().view(-1, 1, 1)
+        upd(batch)
+        probs.append(right_probability(test, test_right))
+    assert 0.2 < probs[0] < 0.3  # near uniform over the 4 corners
+    # lr 3e-3 learns in 16 updates but oscillates: the mean of the last 4 (seeds 0-3: 0.55-0.9)
+    assert sum(probs[-4:]) / 4 > 0.45
