@@ -55,7 +55,13 @@ def _poses(store: SceneStore, scenes: list[str], batch: int, rng):
 
 class CoreUse:
     """Cores this process used and cores other processes kept busy over a ``with`` block
-    (``own``, ``others``; from process CPU time and /proc/stat, Linux only)."""
+    (``own``, ``others``; from process CPU time and /proc/stat, Linux only).
+
+    >>> with CoreUse() as use:
+    ...     _ = sum(range(10 ** 6))
+    >>> 0.0 < use.own < 3.0 and use.wall > 0
+    True
+    """
 
     def __enter__(self) -> CoreUse:
         self._t, self._c, self._busy = time.perf_counter(), time.process_time(), _busy_s()
