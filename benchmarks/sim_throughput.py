@@ -10,9 +10,10 @@ more, so crowded and empty views both count). Each row also states the cores thi
 used and the cores other processes kept busy meanwhile (from /proc/stat): a figure read
 beside other work is a lower bound. Env: B = 16 envs stepping random actions with
 RenderRGBD (render + collision + bookkeeping), eager and compiled renderer. glibc's
-allocator handing big buffers back to the OS after every frame cost up to 1.5x here, so
-the script turns that off with ``mallopt`` (as ``MALLOC_MMAP_MAX_=0
-MALLOC_TRIM_THRESHOLD_=...`` would); ``--default-malloc`` keeps it.
+allocator hands big buffers back to the OS after every frame; the script turns that off
+with ``mallopt`` (as ``MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=...`` would), which made
+compiled env steps 1.4x faster on 2026-12-15 (raw rendering: equal within the machine's
+swings); ``--default-malloc`` keeps glibc's default.
 """
 
 from __future__ import annotations
