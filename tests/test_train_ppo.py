@@ -78,6 +78,26 @@ def test_episode_stats_count_each_envs_first_episode():
         "episodes": 2.0, "sr": 0.5, "spl": pytest.approx(0.25)}
 
 
+def test_training_envs_run_train_enhance_and_evaluations_enhance(tmp_path, store,
+                                                                 monkeypatch):
+    import torchnav.policy.trainer as trainer
+    made = []
+
+    def recording_env(spec, split, *args, **kwargs):
+        made.append((split, kwargs["untrap"], kwargs["dynamic_goal"], kwargs["remapping"]))
+        return policy_env(spec, split, *args, **kwargs)
+
+    monkeypatch.setattr(trainer, "policy_env", recording_env)
+    run = PPOTrainer(_cfg(*TINY, "enhance=all", f"out_dir={tmp_path}"), store)
+    run._collector().shutdown()
+    run._eval_env()
+    assert made == [("train", False, False, False), ("val_mini", True, True, True)]
+    made.clear()  # a run may train with the strategies on, as runs 1-4 of issue 5 did
+    PPOTrainer(_cfg(*TINY, "enhance=none", "train.enhance.dynamic_goal=true",
+                    f"out_dir={tmp_path / 'b'}"), store)._collector().shutdown()
+    assert made == [("train", False, True, False)]
+
+
 def test_resume_repeats_the_uninterrupted_run(tmp_path, store):
     full = PPOTrainer(_cfg(*TINY, "train.total_frames=8", f"out_dir={tmp_path / 'a'}"), store)
     full.run()

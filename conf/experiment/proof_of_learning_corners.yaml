@@ -12,6 +12,10 @@ defaults:
 
 experiment_name: proof_of_learning_corners
 train:
+  enhance:  # as these runs were made, before train.enhance existed (training envs had `enhance`'s)
+    untrap: true
+    dynamic_goal: true
+    remapping: true
   num_scenes: 64
   total_frames: 16000
   workers: 2

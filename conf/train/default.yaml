@@ -6,6 +6,13 @@ workers: 1  # > 1: a MultiSyncCollector over this many processes (num_envs split
 horizon: 20  # goal steps per env per iteration: 20 x 25 = one 500-step episode
 macro_steps: 25
 max_steps: 500
+enhance:  # test-time strategies in the training envs: off, as in the study (they are applied
+  # at evaluation without retraining; the top-level `enhance` group sets the evaluations').
+  # With dynamic goal selection on, the planner holds a goal until it is reached, so most
+  # of the policy's proposals never run and PPO cannot credit them.
+  untrap: false
+  dynamic_goal: false
+  remapping: false
 compile: true  # torch.compile the renderer (2.2x faster collection after ~20 s of compiling per process)
 total_frames: 160000
 ppo:  # SemExp's settings

@@ -29,10 +29,16 @@ def policy_spec(cfg: DictConfig) -> PolicySpec:
                       num_frontiers=act.get("num_frontiers", 8), **extra, **vit)
 
 
-def navigation_options(cfg: DictConfig, macro_steps: int, max_steps: int) -> dict:
-    """Return the navigation_env keyword arguments of ``cfg``'s stages."""
+def navigation_options(cfg: DictConfig, macro_steps: int, max_steps: int,
+                       enhance: DictConfig | None = None) -> dict:
+    """Return the navigation_env keyword arguments of ``cfg``'s stages.
+
+    ``enhance`` holds the test-time strategies' flags (``untrap``, ``dynamic_goal``,
+    ``remapping``); default ``cfg.enhance``.
+    """
+    e = cfg.enhance if enhance is None else enhance
     return dict(detector=cfg.detector.name,
                 detector_options=OmegaConf.to_container(cfg.detector.options),
-                augment=cfg.mapping.augment, untrap=cfg.enhance.untrap,
-                dynamic_goal=cfg.enhance.dynamic_goal, remapping=cfg.enhance.remapping,
+                augment=cfg.mapping.augment, untrap=e.untrap,
+                dynamic_goal=e.dynamic_goal, remapping=e.remapping,
                 macro_steps=macro_steps, max_steps=max_steps, seed=cfg.seed)

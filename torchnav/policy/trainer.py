@@ -4,10 +4,12 @@ One iteration collects ``train.horizon`` goal steps from each of ``train.num_env
 envs with a TorchRL ``Collector`` (a ``MultiSyncCollector`` over ``train.workers``
 processes when > 1), every env starting a fresh episode (``reset_at_each_iter``; the
 default horizon of 20 goal steps x 25 low-level steps is one whole 500-step episode),
-then runs one :class:`~torchnav.policy.ppo_update.PPOUpdate`. It logs, at the number of
-high-level frames seen, the losses, the reward, SR / SPL of the episodes that finished
-and low-level env-steps per second, through a TorchRL logger (CSV by default, or
-TensorBoard), draws ``curve.png``, evaluates on ``train.eval_split`` every
+then runs one :class:`~torchnav.policy.ppo_update.PPOUpdate`. The training envs run the
+test-time strategies of ``train.enhance`` (none by default: the study applies them at
+evaluation, without retraining); evaluations run those of ``enhance``. It logs, at the
+number of high-level frames seen, the losses, the reward, SR / SPL of the episodes that
+finished and low-level env-steps per second, through a TorchRL logger (CSV by default,
+or TensorBoard), draws ``curve.png``, evaluates on ``train.eval_split`` every
 ``train.eval_every`` iterations and at the end (0: never), and writes
 ``checkpoint.pt`` atomically every ``train.checkpoint_every`` iterations and at the
 end (``policy.pt`` holds the network alone, for ``recipes/evaluate.py policy=rl``;
@@ -144,7 +146,8 @@ class PPOTrainer:
         make_env = functools.partial(
             policy_env, self.spec, t.split, t.num_envs // t.workers, cfg.reward.kind,
             OmegaConf.to_container(cfg.reward.coefficients), num_scenes=t.num_scenes,
-            compile=t.compile, **navigation_options(cfg, t.macro_steps, t.max_steps))
+            compile=t.compile,
+            **navigation_options(cfg, t.macro_steps, t.max_steps, enhance=t.enhance))
         common = dict(frames_per_batch=self.frames_per_batch, total_frames=-1,
                       reset_at_each_iter=True, auto_register_policy_transforms=False)
         if t.workers == 1:
