@@ -4,7 +4,8 @@
     python benchmarks/train_throughput.py --quick
 
 Runs ``recipes/train_ppo.py``'s trainer (compressed map, continuous goals, reward type
-1, gt detector, all enhancements) for each backbone in {ResNet-18, ViT-Base (16
+1, gt detector, no test-time strategies in the training envs: ``train.enhance``'s
+default) for each backbone in {ResNet-18, ViT-Base (16
 patches), SemExp's CNN} and each worker count in {1, 2}: ``--envs`` envs on ``--scenes``
 train houses, ``--horizon`` goal steps of 25 low-level steps per env and iteration,
 PPO with SemExp's settings (4 epochs, minibatch 32). The first iteration warms up

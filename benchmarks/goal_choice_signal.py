@@ -1,0 +1,144 @@
+"""How much a corner choice moves the explored area of its goal step, with and without
+the test-time strategies in the training envs.
+
+    python benchmarks/goal_choice_signal.py          # table + results/goal_choice_signal.txt
+    python benchmarks/goal_choice_signal.py --steps 4 --envs 2   # a quick look
+    python benchmarks/goal_choice_signal.py --policy run5=outputs/train/<run>/policy.pt
+
+Runs the PPO training env of ``experiment=proof_of_learning_plain_train`` (the four
+local-map corners, reward type 1, gt detector, 64 train houses) with uniformly random
+corners for ``--steps`` goal steps of 25 low-level steps in each of ``--envs`` envs, once
+with ``train.enhance`` all on (as proof-of-learning runs 1-4 trained) and once all off
+(the default since). For every goal step it reads the explored fraction of the local
+map's quadrant the chosen corner lies in and of the other three, and the m^2 the step
+explored (also averaged per corner, for a corner that is better whatever the map). A
+PPO policy can only learn a corner choice whose consequence shows in its reward: where
+the least- and the most-explored quadrant explore alike, and the slope of the explored
+area on the chosen quadrant's explored fraction (above the mean of the four; least
+squares with the mean fraction and the episode step as covariates) is near 0, the map
+holds nothing to learn. ``--policy NAME=PATH`` (repeatable) also reports, over the
+strategies-off goal steps, the mean probability a trained corner policy gives the
+least- and the most-explored quadrant's corner, and each corner.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import torch
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+from report import machine, write_report
+from torchrl.envs.utils import step_mdp
+from tqdm import tqdm
+
+from torchnav import keys
+from torchnav.policy.actor_critic import ActorCritic
+from torchnav.policy.checkpoint import load_actor_critic
+from torchnav.policy.config_objects import navigation_options, policy_spec
+from torchnav.policy.policy_env import policy_env
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results" / "goal_choice_signal.txt"
+
+
+def quadrant_explored(local_map: torch.Tensor) -> torch.Tensor:
+    """Return (B, 4) explored fractions of the quadrants of corner_candidates() order.
+
+    >>> m = torch.zeros(1, 20, 4, 4, dtype=torch.uint8); m[0, 1, :2, 2:] = 1
+    >>> quadrant_explored(m).tolist()  # (row lo, col hi) is corner 1
+    [[0.0, 1.0, 0.0, 0.0]]
+    """
+    e = local_map[:, 1].float()
+    h = e.shape[-1] // 2
+    return torch.stack([e[:, :h, :h].mean((1, 2)), e[:, :h, h:].mean((1, 2)),
+                        e[:, h:, :h].mean((1, 2)), e[:, h:, h:].mean((1, 2))], 1)
+
+
+def goal_steps(enhance: bool, envs: int, steps: int, seed: int,
+               policies: dict[str, ActorCritic]) -> tuple[torch.Tensor, dict]:
+    """Return (N, 8) rows: the chosen and the mean quadrant's explored fraction, the m^2
+    explored, the reward, the episode step, whether the chosen quadrant was the least /
+    the most explored, and the corner; and per policy (N, 6) its probabilities of the least- and
+    the most-explored quadrant's corner and of each corner."""
+    with initialize_config_dir(str(ROOT / "conf"), version_base=None):
+        cfg = compose("train_ppo", overrides=["experiment=proof_of_learning_plain_train"] + [
+            f"train.enhance.{k}={enhance}" for k in ("untrap", "dynamic_goal", "remapping")])
+    t = cfg.train
+    env = policy_env(policy_spec(cfg), t.split, envs, cfg.reward.kind,
+                     OmegaConf.to_container(cfg.reward.coefficients), num_scenes=t.num_scenes,
+                     compile=t.compile, **navigation_options(cfg, t.macro_steps, t.max_steps,
+                                                             enhance=t.enhance))
+    env.set_seed(seed)
+    gen = torch.Generator().manual_seed(seed)
+    td, rows, probs = env.reset(), [], {n: [] for n in policies}
+    for _ in tqdm(range(steps), desc=f"enhance {'on' if enhance else 'off'}"):
+        q = quadrant_explored(td[keys.LOCAL_MAP])
+        a = torch.randint(0, 4, (envs,), generator=gen)
+        with torch.no_grad():
+            for n, ac in policies.items():
+                p = ac.act(td.clone())["logits"].softmax(-1)
+                probs[n].append(torch.cat([p.gather(1, q.argmin(1, True)),
+                                           p.gather(1, q.argmax(1, True)), p], 1))
+        before, ep = td[keys.EXPLORED_AREA].clone(), td[keys.EPISODE_STEPS].clone()
+        out = env.step(td.set(keys.GOAL_INDEX, a))
+        nxt = out["next"]
+        chosen = q.gather(1, a[:, None])[:, 0]
+        rows.append(torch.stack([chosen, q.mean(1), nxt[keys.EXPLORED_AREA] - before,
+                                 nxt["reward"][:, 0], ep.float(),
+                                 (chosen <= q.min(1).values).float(),
+                                 (chosen >= q.max(1).values).float(), a.float()], 1))
+        td = step_mdp(out)
+        if nxt["done"].any():
+            td = env.reset(td.set("_reset", nxt["done"].clone()))
+    env.close()
+    return torch.cat(rows), {n: torch.cat(v) for n, v in probs.items()}
+
+
+def signal_row(enhance: bool, r: torch.Tensor) -> list:
+    """Return one table row of the goal steps ``r`` (see :func:`goal_steps`)."""
+    chosen, mean, area, reward, ep, least, most, corner = r.T
+    x = torch.stack([torch.ones_like(mean), mean, chosen - mean, ep / 500], 1)
+    slope = torch.linalg.lstsq(x, area[:, None]).solution[2, 0]
+    lo, hi = least.bool(), most.bool()
+    return ["on" if enhance else "off", len(r), f"{area.mean():.2f}", f"{slope:+.2f}",
+            f"{area[lo].mean():.2f} ({int(lo.sum())})", f"{area[hi].mean():.2f} "
+            f"({int(hi.sum())})", f"{reward[lo].mean():.3f}", f"{reward[hi].mean():.3f}",
+            f"{reward.std():.3f}",
+            " ".join(f"{area[corner == k].mean():.1f}" for k in range(4))]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--envs", type=int, default=8)
+    ap.add_argument("--steps", type=int, default=80)
+    ap.add_argument("--seed", type=int, default=5)
+    ap.add_argument("--policy", action="append", default=[], metavar="NAME=PATH")
+    args = ap.parse_args()
+    if any("=" not in a for a in args.policy):
+        ap.error(f"--policy={args.policy} must be NAME=PATH entries")
+    policies = {n: load_actor_critic(p) for n, p in (a.split("=", 1) for a in args.policy)}
+    on, _ = goal_steps(True, args.envs, args.steps, args.seed, {})
+    off, probs = goal_steps(False, args.envs, args.steps, args.seed, policies)
+    rows = [signal_row(True, on), signal_row(False, off)]
+    text = write_report(RESULTS, f"Corner choice and explored area per goal step, {machine()}, "
+                       f"uniform corners, {args.envs} envs x {args.steps} goal steps, seed "
+                       f"{args.seed}", ["test-time strategies in training", "goal steps",
+                                        "m^2 per step", "slope m^2", "m^2, least-explored "
+                                        "chosen (n)", "m^2, most-explored chosen (n)",
+                                        "reward, least", "reward, most", "reward sd",
+                                        "m^2 per corner 0-3"], rows)
+    if probs:
+        header = ["policy", "p(least-explored corner)", "p(most-explored corner)",
+                  "p per corner"]
+        table = [[n, f"{p[:, 0].mean():.3f}", f"{p[:, 1].mean():.3f}",
+                  " ".join(f"{x:.2f}" for x in p[:, 2:].mean(0))] for n, p in probs.items()]
+        text += "\n" + write_report(RESULTS, "Trained corner policies over the "
+                                    "strategies-off goal steps", header, table)
+        RESULTS.write_text(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
