@@ -28,7 +28,6 @@ from pathlib import Path
 
 import torch
 from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
 from report import machine, write_report
 from torchrl.envs.utils import step_mdp
 from tqdm import tqdm
@@ -36,8 +35,9 @@ from tqdm import tqdm
 from torchnav import keys
 from torchnav.policy.actor_critic import ActorCritic
 from torchnav.policy.checkpoint import load_actor_critic
-from torchnav.policy.config_objects import navigation_options, policy_spec
+from torchnav.policy.config_objects import policy_spec
 from torchnav.policy.policy_env import policy_env
+from torchnav.policy.trainer import training_env_options
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results" / "goal_choice_signal.txt"
@@ -65,11 +65,7 @@ def goal_steps(enhance: bool, envs: int, steps: int, seed: int,
     with initialize_config_dir(str(ROOT / "conf"), version_base=None):
         cfg = compose("train_ppo", overrides=["experiment=proof_of_learning_plain_train"] + [
             f"train.enhance.{k}={enhance}" for k in ("untrap", "dynamic_goal", "remapping")])
-    t = cfg.train
-    env = policy_env(policy_spec(cfg), t.split, envs, cfg.reward.kind,
-                     OmegaConf.to_container(cfg.reward.coefficients), num_scenes=t.num_scenes,
-                     compile=t.compile, **navigation_options(cfg, t.macro_steps, t.max_steps,
-                                                             enhance=t.enhance))
+    env = policy_env(policy_spec(cfg), num_envs=envs, **training_env_options(cfg))
     env.set_seed(seed)
     gen = torch.Generator().manual_seed(seed)
     td, rows, probs = env.reset(), [], {n: [] for n in policies}

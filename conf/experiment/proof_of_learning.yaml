@@ -12,10 +12,7 @@ defaults:
 
 experiment_name: proof_of_learning
 train:
-  enhance:  # as these runs were made, before train.enhance existed (training envs had `enhance`'s)
-    untrap: true
-    dynamic_goal: true
-    remapping: true
+  enhance: ${enhance}  # train with the evaluations' strategies, as these runs were made
   num_scenes: 64
   total_frames: 16000
   workers: 2

@@ -77,6 +77,17 @@ def episode_stats(batch: TensorDictBase) -> dict[str, float]:
     return {"episodes": float(n), "sr": float(s.mean()), "spl": float(spl.mean())}
 
 
+def training_env_options(cfg: DictConfig) -> dict:
+    """Return the :func:`policy_env` keyword arguments (all but the spec and the env count)
+    of the envs PPO trains in: ``train``'s split, houses, steps and strategies
+    (``train.enhance``), and ``cfg``'s reward and perception."""
+    t = cfg.train
+    return dict(split=t.split, reward=cfg.reward.kind,
+                reward_options=OmegaConf.to_container(cfg.reward.coefficients),
+                num_scenes=t.num_scenes, compile=t.compile,
+                **navigation_options(cfg, t.macro_steps, t.max_steps, enhance=t.enhance))
+
+
 class PPOTrainer:
     """Run (or resume) the training ``cfg`` describes; see the module doc."""
 
@@ -143,11 +154,8 @@ class PPOTrainer:
     # ------------------------------------------------------------------ pieces
     def _collector(self):
         t, cfg = self.cfg.train, self.cfg
-        make_env = functools.partial(
-            policy_env, self.spec, t.split, t.num_envs // t.workers, cfg.reward.kind,
-            OmegaConf.to_container(cfg.reward.coefficients), num_scenes=t.num_scenes,
-            compile=t.compile,
-            **navigation_options(cfg, t.macro_steps, t.max_steps, enhance=t.enhance))
+        make_env = functools.partial(policy_env, self.spec, num_envs=t.num_envs // t.workers,
+                                     **training_env_options(cfg))
         common = dict(frames_per_batch=self.frames_per_batch, total_frames=-1,
                       reset_at_each_iter=True, auto_register_policy_transforms=False)
         if t.workers == 1:
