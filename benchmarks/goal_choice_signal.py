@@ -33,6 +33,7 @@ from torchrl.envs.utils import step_mdp
 from tqdm import tqdm
 
 from torchnav import keys
+from torchnav.perception.map_observation import MapObservation
 from torchnav.policy.actor_critic import ActorCritic
 from torchnav.policy.checkpoint import load_actor_critic
 from torchnav.policy.config_objects import policy_spec
@@ -68,13 +69,14 @@ def goal_steps(enhance: bool, envs: int, steps: int, seed: int,
     env = policy_env(policy_spec(cfg), num_envs=envs, **training_env_options(cfg))
     env.set_seed(seed)
     gen = torch.Generator().manual_seed(seed)
+    views = {n: MapObservation(ac.spec.obs) for n, ac in policies.items()}  # each its own map
     td, rows, probs = env.reset(), [], {n: [] for n in policies}
     for _ in tqdm(range(steps), desc=f"enhance {'on' if enhance else 'off'}"):
         q = quadrant_explored(td[keys.LOCAL_MAP])
         a = torch.randint(0, 4, (envs,), generator=gen)
         with torch.no_grad():
             for n, ac in policies.items():
-                p = ac.act(td.clone())["logits"].softmax(-1)
+                p = ac.act(views[n](td.clone()))["logits"].softmax(-1)
                 probs[n].append(torch.cat([p.gather(1, q.argmin(1, True)),
                                            p.gather(1, q.argmax(1, True)), p], 1))
         before, ep = td[keys.EXPLORED_AREA].clone(), td[keys.EPISODE_STEPS].clone()

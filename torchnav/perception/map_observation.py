@@ -21,6 +21,8 @@ category is the env's ``goal_category`` entry, passed through untouched.
 >>> td = env.reset()
 >>> td["map_rgb"].shape, td["orientation"].dtype
 (torch.Size([1, 3, 240, 240]), torch.int64)
+>>> MapObservation("standard")(td)["map_std"].shape  # outside an env
+torch.Size([1, 24, 240, 240])
 """
 
 from __future__ import annotations
@@ -77,6 +79,10 @@ class MapObservation(Transform):
 
     def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
         return self._encode(next_tensordict)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """Encode a tensordict outside an env (e.g. for a policy of another encoding)."""
+        return self._encode(tensordict)
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase
                ) -> TensorDictBase:
