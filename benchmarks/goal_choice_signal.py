@@ -11,10 +11,10 @@ corners for ``--steps`` goal steps of 25 low-level steps in each of ``--envs`` e
 with ``train.enhance`` all on (as proof-of-learning runs 1-4 trained) and once all off
 (the default since). For every goal step it reads the explored fraction of the local
 map's quadrant the chosen corner lies in and of the other three, and the m^2 the step
-explored (also averaged per corner, for a corner that is better whatever the map). A
-PPO policy can only learn a corner choice whose consequence shows in its reward: where
-the least- and the most-explored quadrant explore alike, and the slope of the explored
-area on the chosen quadrant's explored fraction (above the mean of the four; least
+explored and its reward (also averaged per corner, for a corner that is better whatever
+the map). A PPO policy can only learn a corner choice whose consequence shows in its
+reward: where the least- and the most-explored quadrant explore alike, and the slope of
+the explored area on the chosen quadrant's explored fraction (above the mean of the four; least
 squares with the mean fraction and the episode step as covariates) is near 0, the map
 holds nothing to learn. ``--policy NAME=PATH`` (repeatable) also reports, over the
 strategies-off goal steps, the mean probability a trained corner policy gives the
@@ -104,7 +104,8 @@ def signal_row(enhance: bool, r: torch.Tensor) -> list:
             f"{area[lo].mean():.2f} ({int(lo.sum())})", f"{area[hi].mean():.2f} "
             f"({int(hi.sum())})", f"{reward[lo].mean():.3f}", f"{reward[hi].mean():.3f}",
             f"{reward.std():.3f}",
-            " ".join(f"{area[corner == k].mean():.1f}" for k in range(4))]
+            " ".join(f"{area[corner == k].mean():.1f}" for k in range(4)),
+            " ".join(f"{reward[corner == k].mean():.3f}" for k in range(4))]
 
 
 def main() -> None:
@@ -126,7 +127,7 @@ def main() -> None:
                                         "m^2 per step", "slope m^2", "m^2, least-explored "
                                         "chosen (n)", "m^2, most-explored chosen (n)",
                                         "reward, least", "reward, most", "reward sd",
-                                        "m^2 per corner 0-3"], rows)
+                                        "m^2 per corner 0-3", "reward per corner 0-3"], rows)
     if probs:
         header = ["policy", "p(least-explored corner)", "p(most-explored corner)",
                   "p per corner"]
