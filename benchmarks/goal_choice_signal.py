@@ -28,7 +28,7 @@ from pathlib import Path
 
 import torch
 from hydra import compose, initialize_config_dir
-from report import machine, write_report
+from report import machine, report_text
 from torchrl.envs.utils import step_mdp
 from tqdm import tqdm
 
@@ -121,21 +121,21 @@ def main() -> None:
     on, _ = goal_steps(True, args.envs, args.steps, args.seed, {})
     off, probs = goal_steps(False, args.envs, args.steps, args.seed, policies)
     rows = [signal_row(True, on), signal_row(False, off)]
-    text = write_report(RESULTS, f"Corner choice and explored area per goal step, {machine()}, "
-                       f"uniform corners, {args.envs} envs x {args.steps} goal steps, seed "
-                       f"{args.seed}", ["test-time strategies in training", "goal steps",
-                                        "m^2 per step", "slope m^2", "m^2, least-explored "
-                                        "chosen (n)", "m^2, most-explored chosen (n)",
-                                        "reward, least", "reward, most", "reward sd",
-                                        "m^2 per corner 0-3", "reward per corner 0-3"], rows)
+    header = ["test-time strategies in training", "goal steps", "m^2 per step", "slope m^2",
+              "m^2, least-explored chosen (n)", "m^2, most-explored chosen (n)",
+              "reward, least", "reward, most", "reward sd", "m^2 per corner 0-3",
+              "reward per corner 0-3"]
+    text = report_text(f"Corner choice and explored area per goal step, {machine()}, uniform "
+                       f"corners, {args.envs} envs x {args.steps} goal steps, seed {args.seed}",
+                       header, rows)
     if probs:
         header = ["policy", "p(least-explored corner)", "p(most-explored corner)",
                   "p per corner"]
         table = [[n, f"{p[:, 0].mean():.3f}", f"{p[:, 1].mean():.3f}",
                   " ".join(f"{x:.2f}" for x in p[:, 2:].mean(0))] for n, p in probs.items()]
-        text += "\n" + write_report(RESULTS, "Trained corner policies over the "
-                                    "strategies-off goal steps", header, table)
-        RESULTS.write_text(text)
+        text += "\n" + report_text("Trained corner policies over the strategies-off goal "
+                                   "steps", header, table)
+    RESULTS.write_text(text)
     print(text)
 
 

@@ -26,11 +26,20 @@ def machine() -> str:
             f"{torch.get_num_threads()} threads, torch {torch.__version__}")
 
 
-def write_report(path: Path, title: str, header: list[str], rows: list[list]) -> str:
-    """Write ``# title`` and a markdown table to ``path``; return the text."""
+def report_text(title: str, header: list[str], rows: list[list]) -> str:
+    """Return ``# title`` and a markdown table of ``rows``.
+
+    >>> report_text("t", ["a", "b"], [[1, 2]]).splitlines()[2:]
+    ['| a | b |', '|---|---|', '| 1 | 2 |']
+    """
     lines = [f"# {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
-    text = "\n".join(lines) + "\n"
+    return "\n".join(lines) + "\n"
+
+
+def write_report(path: Path, title: str, header: list[str], rows: list[list]) -> str:
+    """Write :func:`report_text` to ``path``; return the text."""
+    text = report_text(title, header, rows)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(text)
     return text
