@@ -33,6 +33,7 @@ from torchrl.envs.utils import step_mdp
 from tqdm import tqdm
 
 from torchnav import keys
+from torchnav.nav.unexplored_corner_goal import quadrant_explored
 from torchnav.perception.map_observation import MapObservation
 from torchnav.policy.actor_critic import ActorCritic
 from torchnav.policy.checkpoint import load_actor_critic
@@ -42,19 +43,6 @@ from torchnav.policy.trainer import training_env_options
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results" / "goal_choice_signal.txt"
-
-
-def quadrant_explored(local_map: torch.Tensor) -> torch.Tensor:
-    """Return (B, 4) explored fractions of the quadrants of corner_candidates() order.
-
-    >>> m = torch.zeros(1, 20, 4, 4, dtype=torch.uint8); m[0, 1, :2, 2:] = 1
-    >>> quadrant_explored(m).tolist()  # (row lo, col hi) is corner 1
-    [[0.0, 1.0, 0.0, 0.0]]
-    """
-    e = local_map[:, 1].float()
-    h = e.shape[-1] // 2
-    return torch.stack([e[:, :h, :h].mean((1, 2)), e[:, :h, h:].mean((1, 2)),
-                        e[:, h:, :h].mean((1, 2)), e[:, h:, h:].mean((1, 2))], 1)
 
 
 def goal_steps(enhance: bool, envs: int, steps: int, seed: int,

@@ -1,4 +1,5 @@
-"""Heuristic goal policies: corner rotation, frontier selection rules, random baseline."""
+"""Heuristic goal policies: corner rotation, least-explored corner, frontier selection rules,
+random baseline."""
 
 import pytest
 import torch
@@ -9,6 +10,8 @@ from torchnav.nav.corner_goal import CornerGoal
 from torchnav.nav.frontier_goal import FrontierGoal, frontier_map
 from torchnav.nav.navigation_env import goal_policy
 from torchnav.nav.random_goal import RandomGoal
+from torchnav.nav.unexplored_corner_goal import UnexploredCornerGoal
+from torchnav.policy.candidate_goal import CandidateGoal, corner_candidates
 
 
 def _corner_td(xy, steps):
@@ -36,6 +39,19 @@ def test_corner_goal_moves_on_after_patience():
     first = pol(_corner_td((6.0, 6.0), 0))[keys.GOAL].clone()
     goals = [pol(_corner_td((6.0, 6.0), 25 * k))[keys.GOAL] for k in (1, 2, 3)]
     assert torch.equal(goals[0], first) and not torch.equal(goals[2], first)
+
+
+def test_unexplored_corner_goal_picks_the_least_explored_quadrant():
+    m = torch.ones(3, 20, 8, 8, dtype=torch.uint8)
+    m[0, 1, :4, 4:] = 0  # env 0: quadrant (row lo, col hi) unexplored
+    m[1, 1, 4:, 4:7] = 0  # env 1: (row hi, col hi) 3/4 unexplored, (row hi, col lo) 1/4
+    m[1, 1, 4:, :1] = 0
+    m[2, 1] = 0  # env 2: a four-way tie goes to the lowest index
+    goal = UnexploredCornerGoal()(TensorDict({keys.LOCAL_MAP: m}, [3]))[keys.GOAL]
+    expect = CandidateGoal(corner_candidates()).inv(
+        TensorDict({keys.GOAL_INDEX: torch.tensor([1, 3, 0])}, [3]))[keys.GOAL]
+    assert torch.equal(goal, expect)
+    assert isinstance(goal_policy("corner_unexplored"), UnexploredCornerGoal)
 
 
 def _two_frontiers():

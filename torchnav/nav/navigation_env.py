@@ -34,6 +34,7 @@ from torchnav.nav.goal_to_world import GoalToWorld
 from torchnav.nav.local_planner import LocalPlanner
 from torchnav.nav.macro_step import MacroStep
 from torchnav.nav.random_goal import RandomGoal
+from torchnav.nav.unexplored_corner_goal import UnexploredCornerGoal
 from torchnav.perception.detect import Detect
 from torchnav.perception.semantic_map import SemanticMap
 from torchnav.sim.env import ObjectNavEnv
@@ -42,7 +43,8 @@ from torchnav.sim.render_rgbd import RenderRGBD
 from torchnav.sim.scene_store import SceneStore
 from torchnav.viz.episode_video import EpisodeVideo
 
-POLICIES = ("frontier", "frontier_nearest", "frontier_farthest", "corner", "random")
+POLICIES = ("frontier", "frontier_nearest", "frontier_farthest", "corner", "corner_unexplored",
+            "random")
 
 
 def goal_policy(name: str, map_size: int = 240, seed: int = 0):
@@ -53,6 +55,8 @@ def goal_policy(name: str, map_size: int = 240, seed: int = 0):
         return FrontierGoal(selection=name.partition("_")[2] or "default", map_size=map_size)
     if name == "corner":
         return CornerGoal(map_size=map_size, seed=seed)
+    if name == "corner_unexplored":
+        return UnexploredCornerGoal()
     return RandomGoal(seed=seed)
 
 
