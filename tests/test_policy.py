@@ -17,14 +17,18 @@ from torchnav.policy.frontier_candidates import FrontierCandidates
 from torchnav.policy.map_encoder import MapEncoder
 from torchnav.policy.policy_env import policy_env
 from torchnav.policy.ppo_update import PPOSettings, PPOUpdate
+from torchnav.policy.sigmoid_gaussian import IndependentSigmoidGaussian
 from torchnav.rewards import ObjectNavReward
 
 SMALL = dict(network="semexp", pool=1)
 
 
-@pytest.fixture(scope="module", params=["continuous", "discrete", "frontier"])
+@pytest.fixture(scope="module", params=[("continuous", "beta"),
+                                        ("continuous", "sigmoid_gaussian"),
+                                        ("discrete", "beta"), ("frontier", "beta")])
 def env_and_policy(request):
-    spec = PolicySpec(action=request.param, **SMALL)
+    action, dist = request.param
+    spec = PolicySpec(action=action, goal_distribution=dist, **SMALL)
     env = policy_env(spec, "val_mini", num_envs=3, macro_steps=2)
     torch.manual_seed(0)
     return env, ActorCritic(spec)
@@ -69,6 +73,38 @@ def test_beta_log_prob_is_finite_at_the_square_edges():
     # Beta(2, 3) density at 0.3: 12 * 0.3 * 0.7^2
     ref = 2 * math.log(12 * 0.3 * 0.7 ** 2)
     assert d.log_prob(torch.tensor([[0.3, 0.3]])).item() == pytest.approx(ref, rel=1e-5)
+
+
+def test_sigmoid_gaussian_log_prob_is_the_change_of_variables():
+    d = IndependentSigmoidGaussian(torch.tensor([[0.3, -1.0]]), torch.tensor([[2.0, 0.5]]))
+    y = torch.tensor([[0.8, 0.25]])
+
+    def ref(v, mu, s):  # log N(logit v; mu, s) - log |d sigmoid / dz| at z = logit v
+        z = math.log(v / (1 - v))
+        return (-0.5 * ((z - mu) / s) ** 2 - math.log(s * math.sqrt(2 * math.pi))
+                - math.log(v * (1 - v)))
+
+    assert d.log_prob(y).item() == pytest.approx(ref(0.8, 0.3, 2.0) + ref(0.25, -1.0, 0.5),
+                                                 rel=1e-5)
+    assert torch.isfinite(d.log_prob(torch.tensor([[0.0, 1.0]]))).all()
+    assert d.deterministic_sample[0].tolist() == pytest.approx([0.57444, 0.26894], abs=1e-5)
+
+
+def test_sigmoid_gaussian_goals_spread_to_the_edges_as_the_std_grows():
+    """A unimodal Beta (concentrations >= 1) never puts more goals near the map's edges
+    than uniform does; SemExp's family does once its std is large."""
+    torch.manual_seed(0)
+    ac = ActorCritic(PolicySpec(goal_distribution="sigmoid_gaussian", **SMALL))
+    td = _fixed_batch(ac.spec, 2, 1)[:, 0]
+
+    def edge_share():
+        goals = torch.cat([ac.act(td.clone())[keys.GOAL] for _ in range(500)])
+        return float(((goals < 0.1) | (goals > 0.9)).float().mean())
+
+    assert edge_share() < 0.1  # N(0, 1) under the sigmoid: 3% of goals (uniform: 20%)
+    with torch.no_grad():
+        ac.actor.module[0].module.log_std.fill_(math.log(5.0))
+    assert edge_share() > 0.5  # N(0, 25): 66%
 
 
 def test_candidate_goal_maps_fixed_and_frontier_indices():
@@ -162,9 +198,10 @@ def _fixed_batch(spec: PolicySpec, b: int = 4, t: int = 6) -> TensorDict:
     return batch
 
 
-def test_one_ppo_update_lowers_the_loss_on_a_fixed_batch():
+@pytest.mark.parametrize("dist", ["beta", "sigmoid_gaussian"])
+def test_one_ppo_update_lowers_the_loss_on_a_fixed_batch(dist):
     torch.manual_seed(0)
-    spec = PolicySpec(**SMALL)
+    spec = PolicySpec(goal_distribution=dist, **SMALL)
     ac = ActorCritic(spec)
     batch = _fixed_batch(spec)
     ac.act(batch)  # the behaviour policy's goals and log-probs
@@ -205,6 +242,13 @@ def test_checkpoint_round_trip_and_wrong_architecture(tmp_path):
     assert torch.equal(a, b)
     with pytest.raises(ValueError, match="action='discrete'"):
         load_actor_critic(path, expect=PolicySpec(action="continuous", **SMALL))
+    continuous = PolicySpec(**SMALL)
+    old = {k: v for k, v in continuous.as_dict().items() if k != "goal_distribution"}
+    save_atomic({"spec": old, "model": ActorCritic(continuous).state_dict()}, path)
+    assert load_actor_critic(path, expect=continuous).spec == continuous  # stored before
+    with pytest.raises(ValueError, match="goal_distribution='beta' .asked 'sigmoid_gaussian'"):
+        load_actor_critic(path, expect=PolicySpec(goal_distribution="sigmoid_gaussian",
+                                                  **SMALL))
     torch.save({"weights": 1}, tmp_path / "other.pt")
     with pytest.raises(ValueError, match="not a torchnav policy checkpoint"):
         load_actor_critic(tmp_path / "other.pt")
@@ -221,6 +265,8 @@ def test_observation_the_backbone_cannot_take():
         backbone("alexnet", 3, 240)
     with pytest.raises(ValueError, match="obs='rgbd'"):
         PolicySpec(obs="rgbd")
+    with pytest.raises(ValueError, match="goal_distribution='gaussian'.*sigmoid_gaussian"):
+        PolicySpec(goal_distribution="gaussian")
 
 
 def test_pretrained_resnet_weights_load_with_an_adapted_first_conv(tmp_path):

@@ -6,8 +6,10 @@ backbone, map size, ...); :class:`ActorCritic` builds it as TensorDict modules:
 * ``trunk``: :class:`~torchnav.policy.map_encoder.MapEncoder` over ``map_std`` or
   ``map_rgb``, ``orientation`` and ``goal_category`` -> ``hidden``;
 * ``actor``: a ``ProbabilisticActor`` on ``hidden``:
-  ``continuous`` -> ``goal`` ~ Beta per coordinate (concentrations 1 + softplus, so
-  unimodal; initialised near uniform), ``discrete`` -> ``goal_index`` ~ Categorical over
+  ``continuous`` -> ``goal`` ~ Beta per coordinate (``goal_distribution="beta"``:
+  concentrations 1 + softplus, so unimodal; initialised near uniform) or SemExp's
+  sigmoid of a Gaussian (``"sigmoid_gaussian"``: state-independent log std, initialised
+  at N(0, 1); U-shaped once the std grows), ``discrete`` -> ``goal_index`` ~ Categorical over
   the fixed candidates, ``frontier`` -> ``goal_index`` ~ MaskedCategorical over the
   frontier slots (one logit per slot from ``hidden`` and the slot's features; empty
   slots masked);
@@ -47,10 +49,12 @@ from torchnav.policy.beta import IndependentBeta
 from torchnav.policy.candidate_goal import corner_candidates
 from torchnav.policy.frontier_candidates import NUM_FRONTIER_FEATURES
 from torchnav.policy.map_encoder import MapEncoder
+from torchnav.policy.sigmoid_gaussian import IndependentSigmoidGaussian
 
 OBSERVATIONS = {"standard": (keys.MAP_STD, 24), "height": (keys.MAP_STD, 24),
                 "compressed": (keys.MAP_RGB, 3)}
 ACTIONS = ("continuous", "discrete", "frontier")
+GOAL_DISTRIBUTIONS = ("beta", "sigmoid_gaussian")  # of the continuous action
 
 
 @dataclass(frozen=True)
@@ -59,6 +63,7 @@ class PolicySpec:
 
     obs: str = "compressed"  # one of OBSERVATIONS
     action: str = "continuous"  # one of ACTIONS
+    goal_distribution: str = "beta"  # continuous: one of GOAL_DISTRIBUTIONS
     network: str = "resnet18"  # one of backbones.NETWORKS
     map_size: int = 240
     pool: int = 2  # max-pool factor of the map before the backbone
@@ -76,6 +81,9 @@ class PolicySpec:
             raise ValueError(f"obs={self.obs!r} is unknown; allowed: {list(OBSERVATIONS)}")
         if self.action not in ACTIONS:
             raise ValueError(f"action={self.action!r} is unknown; allowed: {list(ACTIONS)}")
+        if self.goal_distribution not in GOAL_DISTRIBUTIONS:
+            raise ValueError(f"goal_distribution={self.goal_distribution!r} is unknown; "
+                             f"allowed: {list(GOAL_DISTRIBUTIONS)}")
         object.__setattr__(self, "candidates", tuple(tuple(float(v) for v in c)
                                                      for c in self.candidates))
 
@@ -112,6 +120,20 @@ class BetaHead(nn.Module):
         return c[..., :2], c[..., 2:]
 
 
+class SigmoidGaussianHead(nn.Module):
+    """hidden -> loc and scale of the Gaussian under SemExp's sigmoid goal; the log std
+    is one learned parameter per coordinate, as SemExp's DiagGaussian."""
+
+    def __init__(self, hidden: int):
+        super().__init__()
+        self.linear = _small_init(nn.Linear(hidden, 2))
+        self.log_std = nn.Parameter(torch.zeros(2))
+
+    def forward(self, h: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        loc = self.linear(h)
+        return loc, self.log_std.exp().expand_as(loc)
+
+
 class FrontierHead(nn.Module):
     """(hidden, per-slot features) -> one logit per frontier slot."""
 
@@ -134,10 +156,13 @@ def _small_init(linear: nn.Linear) -> nn.Linear:
 def _actor(spec: PolicySpec) -> ProbabilisticActor:
     h, out = spec.hidden, [spec.action_key]
     if spec.action == "continuous":
-        params = ["concentration1", "concentration0"]
-        head = TensorDictModule(BetaHead(h), in_keys=[keys.HIDDEN], out_keys=params)
+        module, params, dist = ((BetaHead, ["concentration1", "concentration0"],
+                                 IndependentBeta) if spec.goal_distribution == "beta" else
+                                (SigmoidGaussianHead, ["loc", "scale"],
+                                 IndependentSigmoidGaussian))
+        head = TensorDictModule(module(h), in_keys=[keys.HIDDEN], out_keys=params)
         return ProbabilisticActor(head, in_keys=params, out_keys=out,
-                                  distribution_class=IndependentBeta, return_log_prob=True)
+                                  distribution_class=dist, return_log_prob=True)
     if spec.action == "discrete":
         head = TensorDictModule(_small_init(nn.Linear(h, spec.num_choices)),
                                 in_keys=[keys.HIDDEN], out_keys=["logits"])

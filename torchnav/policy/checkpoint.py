@@ -62,12 +62,12 @@ def read_checkpoint(path: str | Path) -> dict:
 def load_actor_critic(path: str | Path, expect: PolicySpec | None = None) -> ActorCritic:
     """Return the actor-critic stored at ``path``; with ``expect``, its spec must match."""
     ckpt = read_checkpoint(path)
+    stored = {**PolicySpec().as_dict(), **ckpt["spec"]}  # a field newer than the file: default
     if expect is not None:
-        bad = expect.mismatch(ckpt["spec"])
+        bad = expect.mismatch(stored)
         if bad:
-            got = ", ".join(f"{k}={ckpt['spec'].get(k)!r} (asked {getattr(expect, k)!r})"
-                            for k in bad)
+            got = ", ".join(f"{k}={stored[k]!r} (asked {getattr(expect, k)!r})" for k in bad)
             raise ValueError(f"checkpoint={str(path)!r} holds another network: {got}")
-    ac = ActorCritic(PolicySpec(**ckpt["spec"]))  # the spec makes candidates tuples again
+    ac = ActorCritic(PolicySpec(**stored))  # the spec makes candidates tuples again
     ac.load_state_dict(ckpt["model"])
     return ac

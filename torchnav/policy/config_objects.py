@@ -24,7 +24,8 @@ def policy_spec(cfg: DictConfig) -> PolicySpec:
     vit = {k: net[k] for k in ("patches_per_side", "vit_layers", "vit_heads", "vit_width",
                                "vit_mlp") if k in net}
     extra = {"candidates": act.candidates} if "candidates" in act else {}
-    return PolicySpec(obs=cfg.obs.name, action=act.name, network=net.name,
+    return PolicySpec(obs=cfg.obs.name, action=act.name,
+                      goal_distribution=act.get("goal_distribution", "beta"), network=net.name,
                       map_size=cfg.mapping.map_size, pool=net.pool,
                       num_frontiers=act.get("num_frontiers", 8), **extra, **vit)
 
