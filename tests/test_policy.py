@@ -219,6 +219,22 @@ def test_one_ppo_update_lowers_the_loss_on_a_fixed_batch(dist):
     assert stats["lr"] == 1e-3 and 0 <= stats["clip_fraction"] <= 1
 
 
+def test_raw_advantages_reach_the_objective_unless_normalised():
+    torch.manual_seed(0)
+    spec = PolicySpec(action="discrete", **SMALL)
+    ac = ActorCritic(spec)
+    batch = _fixed_batch(spec)
+    ac.act(batch)  # the behaviour policy is the current one: every ratio is 1
+    for norm in (False, True):
+        upd = PPOUpdate(ac, PPOSettings(normalize_advantage=norm))
+        flat = upd.advantages(batch.clone()).select(*upd._keep).reshape(-1)
+        with torch.no_grad():
+            objective = float(upd.losses(flat.clone())["loss_objective"])
+        raw = -float(flat["advantage"].mean())  # rewards in [0, 1), critic near 0: far from 0
+        assert objective == pytest.approx(0.0 if norm else raw, abs=1e-5)
+    assert abs(raw) > 0.5
+
+
 def test_linear_schedule_decays_the_learning_rate():
     ac = ActorCritic(PolicySpec(**SMALL))
     upd = PPOUpdate(ac, PPOSettings(lr=1e-3, lr_schedule="linear"), total_updates=4)

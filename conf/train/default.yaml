@@ -26,6 +26,7 @@ ppo:  # SemExp's settings
   gamma: 0.99
   lmbda: 0.95
   lr_schedule: constant
+  normalize_advantage: true  # per minibatch (ClipPPOLoss); false: the raw GAE advantages
 eval_split: val_mini
 eval_episodes: 50
 eval_num_envs: 8

@@ -44,6 +44,7 @@ class PPOSettings:
     gamma: float = 0.99
     lmbda: float = 0.95
     lr_schedule: str = "constant"
+    normalize_advantage: bool = True  # per minibatch, in ClipPPOLoss; false: raw GAE
 
     def __post_init__(self):
         if self.lr_schedule not in SCHEDULES:
@@ -63,7 +64,7 @@ class PPOUpdate:
         self.loss = ClipPPOLoss(ac.actor, ac.critic, clip_epsilon=settings.clip,
                                 entropy_coeff=settings.entropy_coef,
                                 critic_coeff=settings.value_coef, loss_critic_type="l2",
-                                normalize_advantage=True)
+                                normalize_advantage=settings.normalize_advantage)
         self.loss.set_keys(action=ac.spec.action_key, sample_log_prob=ac.log_prob_key)
         self.gae = GAE(gamma=settings.gamma, lmbda=settings.lmbda, value_network=ac.critic)
         fused = next(ac.parameters()).device.type in ("cpu", "cuda")  # 6% off a ViT update
