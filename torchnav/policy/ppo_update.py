@@ -76,9 +76,7 @@ class PPOUpdate:
         self.scheduler = torch.optim.lr_scheduler.LambdaLR(self.optimizer, decay)
         self._keep = sorted({*ac.trunk.in_keys, *ac.actor.in_keys, ac.spec.action_key,
                              ac.log_prob_key, "advantage", "value_target", "state_value"}
-                            - {keys.HIDDEN, "logits", "concentration1", "concentration0", "loc",
-                               "scale"},
-                            key=str)
+                            - {keys.HIDDEN}, key=str)
 
     def advantages(self, batch: TensorDictBase) -> TensorDictBase:
         """Write ``advantage`` and ``value_target`` into a (B, T) collector batch."""
