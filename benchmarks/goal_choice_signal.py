@@ -27,19 +27,15 @@ import argparse
 from pathlib import Path
 
 import torch
-from hydra import compose, initialize_config_dir
+from goal_step_rollout import goal_step_rows
 from report import machine, report_text
-from torchrl.envs.utils import step_mdp
-from tqdm import tqdm
+from tensordict import TensorDictBase
 
 from torchnav import keys
 from torchnav.nav.unexplored_corner_goal import quadrant_explored
 from torchnav.perception.map_observation import MapObservation
 from torchnav.policy.actor_critic import ActorCritic
 from torchnav.policy.checkpoint import load_actor_critic
-from torchnav.policy.config_objects import policy_spec
-from torchnav.policy.policy_env import policy_env
-from torchnav.policy.trainer import training_env_options
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results" / "goal_choice_signal.txt"
@@ -51,35 +47,30 @@ def goal_steps(enhance: bool, envs: int, steps: int, seed: int,
     explored, the reward, the episode step, whether the chosen quadrant was the least /
     the most explored, and the corner; and per policy (N, 6) its probabilities of the least- and
     the most-explored quadrant's corner and of each corner."""
-    with initialize_config_dir(str(ROOT / "conf"), version_base=None):
-        cfg = compose("train_ppo", overrides=["experiment=proof_of_learning_plain_train"] + [
-            f"train.enhance.{k}={enhance}" for k in ("untrap", "dynamic_goal", "remapping")])
-    env = policy_env(policy_spec(cfg), num_envs=envs, **training_env_options(cfg))
-    env.set_seed(seed)
-    gen = torch.Generator().manual_seed(seed)
     views = {n: MapObservation(ac.spec.obs) for n, ac in policies.items()}  # each its own map
-    td, rows, probs = env.reset(), [], {n: [] for n in policies}
-    for _ in tqdm(range(steps), desc=f"enhance {'on' if enhance else 'off'}"):
-        q = quadrant_explored(td[keys.LOCAL_MAP])
-        a = torch.randint(0, 4, (envs,), generator=gen)
+
+    def act(td: TensorDictBase, gen: torch.Generator) -> TensorDictBase:
+        return td.set(keys.GOAL_INDEX, torch.randint(0, 4, (envs,), generator=gen))
+
+    def row(td: TensorDictBase, nxt: TensorDictBase) -> torch.Tensor:
+        q, a = quadrant_explored(td[keys.LOCAL_MAP]), td[keys.GOAL_INDEX]
+        chosen = q.gather(1, a[:, None])[:, 0]
+        cols = [torch.stack([chosen, q.mean(1), nxt[keys.EXPLORED_AREA] - td[keys.EXPLORED_AREA],
+                             nxt["reward"][:, 0], td[keys.EPISODE_STEPS].float(),
+                             (chosen <= q.min(1).values).float(),
+                             (chosen >= q.max(1).values).float(), a.float()], 1)]
         with torch.no_grad():
             for n, ac in policies.items():
                 p = ac.act(views[n](td.clone()))["logits"].softmax(-1)
-                probs[n].append(torch.cat([p.gather(1, q.argmin(1, True)),
-                                           p.gather(1, q.argmax(1, True)), p], 1))
-        before, ep = td[keys.EXPLORED_AREA].clone(), td[keys.EPISODE_STEPS].clone()
-        out = env.step(td.set(keys.GOAL_INDEX, a))
-        nxt = out["next"]
-        chosen = q.gather(1, a[:, None])[:, 0]
-        rows.append(torch.stack([chosen, q.mean(1), nxt[keys.EXPLORED_AREA] - before,
-                                 nxt["reward"][:, 0], ep.float(),
-                                 (chosen <= q.min(1).values).float(),
-                                 (chosen >= q.max(1).values).float(), a.float()], 1))
-        td = step_mdp(out)
-        if nxt["done"].any():
-            td = env.reset(td.set("_reset", nxt["done"].clone()))
-    env.close()
-    return torch.cat(rows), {n: torch.cat(v) for n, v in probs.items()}
+                cols.append(torch.cat([p.gather(1, q.argmin(1, True)),
+                                       p.gather(1, q.argmax(1, True)), p], 1))
+        return torch.cat(cols, 1)
+
+    overrides = ["experiment=proof_of_learning_plain_train"] + [
+        f"train.enhance.{k}={enhance}" for k in ("untrap", "dynamic_goal", "remapping")]
+    rows = goal_step_rows(overrides, envs, steps, seed, act, row,
+                          f"enhance {'on' if enhance else 'off'}").flatten(0, 1)
+    return rows[:, :8], {n: rows[:, 8 + 6 * i: 14 + 6 * i] for i, n in enumerate(policies)}
 
 
 def signal_row(enhance: bool, r: torch.Tensor) -> list:

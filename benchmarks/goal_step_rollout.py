@@ -1,0 +1,67 @@
+"""Goal steps of a PPO training env under a hand-made goal rule, for the signal benchmarks.
+
+    from goal_step_rollout import goal_step_rows
+    rows = goal_step_rows(["experiment=proof_of_learning_plain_train"], envs=2, steps=3,
+                          seed=5, act=..., row=...)   # (3, 2, F)
+
+Builds the envs ``train_ppo`` trains in for the given hydra overrides (its split, houses,
+reward, strategies), lets ``act(td, generator)`` set each goal step's action, and stacks
+``row(td, next_td)`` of every step: ``td`` a copy of the observation the step started
+from (with the action), ``next_td`` the one it ended on. An env whose episode ends is
+reset in place, so the rows run on across episodes (``done`` marks the last step);
+``discounted_returns`` sums their rewards to each episode's end.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import torch
+from hydra import compose, initialize_config_dir
+from tensordict import TensorDictBase
+from torchrl.envs.utils import step_mdp
+from tqdm import tqdm
+
+from torchnav.policy.config_objects import policy_spec
+from torchnav.policy.policy_env import policy_env
+from torchnav.policy.trainer import training_env_options
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
+
+
+def goal_step_rows(overrides: list[str], envs: int, steps: int, seed: int,
+                   act: Callable[[TensorDictBase, torch.Generator], TensorDictBase],
+                   row: Callable[[TensorDictBase, TensorDictBase], torch.Tensor],
+                   desc: str = "goal steps") -> torch.Tensor:
+    """Return (steps, envs, F): ``row`` of each goal step; see the module doc."""
+    with initialize_config_dir(str(CONF), version_base=None):
+        cfg = compose("train_ppo", overrides=overrides)
+    env = policy_env(policy_spec(cfg), num_envs=envs, **training_env_options(cfg))
+    env.set_seed(seed)
+    gen = torch.Generator().manual_seed(seed)
+    td, rows = env.reset(), []
+    for _ in tqdm(range(steps), desc=desc):
+        td = act(td, gen)
+        start = td.clone()
+        out = env.step(td)
+        rows.append(row(start, out["next"]))
+        td = step_mdp(out)
+        if out["next", "done"].any():
+            td = env.reset(td.set("_reset", out["next", "done"].clone()))
+    env.close()
+    return torch.stack(rows)
+
+
+def discounted_returns(reward: torch.Tensor, done: torch.Tensor, gamma: float) -> torch.Tensor:
+    """Return (T, B) the discounted sum of ``reward`` (T, B) to each episode's end.
+
+    >>> discounted_returns(torch.tensor([[1.0], [1.0], [1.0]]),
+    ...                    torch.tensor([[0.0], [1.0], [0.0]]), 0.5)[:, 0].tolist()
+    [1.5, 1.0, 1.0]
+    """
+    out, acc = torch.zeros_like(reward), torch.zeros_like(reward[0])
+    for t in reversed(range(len(reward))):
+        acc = reward[t] + gamma * acc * (1 - done[t])
+        out[t] = acc
+    return out
