@@ -360,3 +360,30 @@ def test_ppo_learns_a_contextual_bandit_from_the_map():
     assert 0.2 < probs[0] < 0.3  # near uniform over the 4 corners
     # lr 3e-3 learns in 16 updates but oscillates: the mean of the last 4 (seeds 0-3: 0.55-0.9)
     assert sum(probs[-4:]) / 4 > 0.45
+
+
+def test_sigmoid_gaussian_learns_far_goals_through_its_mean_not_its_std():
+    """Reward 1 for a goal far from the agent (the local map's centre): PPO at the proof
+    runs' learning rate must learn it, and it does by moving the state-dependent mean to
+    one far side: the learned std, the symmetric way to far goals, stays near 1 (the
+    fixed shift of proof-of-learning run 8)."""
+    torch.manual_seed(0)
+    g = torch.Generator().manual_seed(0)
+    ac = ActorCritic(PolicySpec(action="continuous", goal_distribution="sigmoid_gaussian",
+                                network="semexp", map_size=48))
+    upd = PPOUpdate(ac, PPOSettings(lr=7e-4, epochs=4, minibatch=32))
+    shares = []
+    for _ in range(12):
+        batch, _ = _quadrant_bandit(160, 48, g)
+        ac.act(batch)
+        far = ((batch[keys.GOAL][:, 0] - 0.5).abs().amax(-1) > 0.3).float()
+        shares.append(float(far.mean()))
+        batch["next", "reward"] = far.view(-1, 1, 1)
+        upd(batch)
+    with torch.no_grad():
+        loc = ac.policy(batch.clone())["loc"][:, 0]
+    log_std = dict(ac.actor.named_parameters())
+    log_std = next(v for k, v in log_std.items() if k.endswith("log_std"))
+    assert shares[0] < 0.45 and sum(shares[-3:]) / 3 > 0.8
+    assert float(torch.sigmoid(loc).sub(0.5).abs().amax(-1).mean()) > 0.3
+    assert float(log_std.detach().abs().max()) < 0.2
