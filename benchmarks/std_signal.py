@@ -8,7 +8,7 @@ Runs the PPO training env of ``experiment=proof_of_learning_sigmoid_gaussian`` (
 houses, no test-time strategies, gt detector) with goals ``sigmoid(z)``, ``z ~ N(0, s^2)``
 per local-map coordinate, for each ``s`` of ``--stds``: the untrained policy's rule at
 ``s = 1``, with its state-dependent mean left at 0. For every goal step it records the
-m^2 the step explored, its progress, whether it succeeded, and ``e = z / s``. Reported
+m^2 the step explored, whether it succeeded, its rewards and ``e = z / s``. Reported
 per ``s``: m^2, success and both reward types per goal step; m^2 of a goal step by how
 far its own goal lies out (``|e|^2``, both coordinates), which is what a one-step credit
 can see; and the per-sample signal-to-noise ratio of the policy gradient on ``log s``,
@@ -74,7 +74,7 @@ def std_row(s: float, r: torch.Tensor, tail: int) -> list:
     return [f"{s:g}", e2.numel(), f"{area.mean():.2f}", f"{100 * success.mean():.1f}",
             f"{r[..., 4].mean():.3f}", f"{r[..., 5].mean():.3f}",
             " ".join(f"{a:.1f}" for a in by_e2), " ".join(f"{x:+.3f}" for x in snr),
-            f"{len(e2[:-tail].flatten()) ** -0.5:.3f}"]
+            f"{e2[:-tail].numel() ** -0.5:.3f}"]
 
 
 def main() -> None:

@@ -382,8 +382,7 @@ def test_sigmoid_gaussian_learns_far_goals_through_its_mean_not_its_std():
         upd(batch)
     with torch.no_grad():
         loc = ac.policy(batch.clone())["loc"][:, 0]
-    log_std = dict(ac.actor.named_parameters())
-    log_std = next(v for k, v in log_std.items() if k.endswith("log_std"))
+    log_std = next(v for k, v in ac.actor.named_parameters() if k.endswith("log_std"))
     assert shares[0] < 0.45 and sum(shares[-3:]) / 3 > 0.8
     assert float(torch.sigmoid(loc).sub(0.5).abs().amax(-1).mean()) > 0.3
     assert float(log_std.detach().abs().max()) < 0.2
