@@ -1,0 +1,89 @@
+"""What a frontier slot earns in its goal step, by the kind of frontier chosen.
+
+    python benchmarks/frontier_signal.py        # table + results/frontier_signal.txt
+    python benchmarks/frontier_signal.py --steps 4 --envs 2   # a quick look
+
+Runs the PPO training env of ``--experiment`` (default ``proof_of_learning_frontier``:
+the 8 largest frontier clusters, reward type 2, no test-time strategies, 64 train
+houses) with a uniformly random valid slot every goal step. Each goal step's chosen
+frontier is ranked among that step's valid ones by distance and by size; per group
+(nearest, farthest, largest, smallest, any other): m^2 explored, successes and reward per
+goal step, and the gap of the mean discounted return (``gamma`` 0.99) against all goal
+steps in units of the return's spread: the signal a policy that scores frontiers by
+their features has to learn from.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import torch
+from goal_step_rollout import discounted_returns, goal_step_rows
+from report import machine, report_text
+from tensordict import TensorDictBase
+
+from torchnav import keys
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results" / "frontier_signal.txt"
+GROUPS = ("nearest", "farthest", "largest", "smallest")
+
+
+def frontier_steps(experiment: str, envs: int, steps: int, seed: int) -> torch.Tensor:
+    """Return (steps, envs, 8) rows of uniformly random valid frontier slots: valid
+    slots, distance rank and size rank of the chosen one among them (0 = nearest /
+    largest), its distance (m), m^2 explored, success, reward, done."""
+
+    def act(td: TensorDictBase, gen: torch.Generator) -> TensorDictBase:
+        mask = td[keys.FRONTIER_MASK].float()
+        return td.set(keys.GOAL_INDEX, torch.multinomial(mask, 1, generator=gen)[:, 0])
+
+    def row(td: TensorDictBase, nxt: TensorDictBase) -> torch.Tensor:
+        mask, f = td[keys.FRONTIER_MASK], td[keys.FRONTIER_FEATURES]
+        i = td[keys.GOAL_INDEX][:, None]
+        dist = f[..., 3].masked_fill(~mask, float("inf"))
+        size = f[..., 2].masked_fill(~mask, -float("inf"))
+        d_rank = (dist < dist.gather(1, i)).sum(1)
+        s_rank = (size > size.gather(1, i)).sum(1)
+        return torch.stack([mask.sum(1).float(), d_rank.float(), s_rank.float(),
+                            10 * dist.gather(1, i)[:, 0],
+                            nxt[keys.EXPLORED_AREA] - td[keys.EXPLORED_AREA],
+                            nxt[keys.SUCCESS].float(), nxt["reward"][:, 0],
+                            nxt["done"][:, 0].float()], 1)
+
+    return goal_step_rows([f"experiment={experiment}"], envs, steps, seed, act, row,
+                          experiment)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--experiment", default="proof_of_learning_frontier")
+    ap.add_argument("--envs", type=int, default=8)
+    ap.add_argument("--steps", type=int, default=60)
+    ap.add_argument("--seed", type=int, default=5)
+    ap.add_argument("--gamma", type=float, default=0.99)
+    args = ap.parse_args()
+    r = frontier_steps(args.experiment, args.envs, args.steps, args.seed)
+    tail = min(15, args.steps - 1)
+    ret = discounted_returns(r[..., 6], r[..., 7], args.gamma)[:-tail]
+    r = r[:-tail]
+    many = r[..., 0] >= 2
+    groups = {"nearest": many & (r[..., 1] == 0), "farthest": many & (r[..., 1] == r[..., 0] - 1),
+              "largest": many & (r[..., 2] == 0), "smallest": many & (r[..., 2] == r[..., 0] - 1),
+              "one frontier only": ~many, "all": torch.ones_like(many)}
+    rows = [[g, int(m.sum()), f"{r[..., 3][m].mean():.2f}", f"{r[..., 4][m].mean():.2f}",
+             f"{100 * r[..., 5][m].mean():.1f}", f"{r[..., 6][m].mean():.3f}",
+             f"{(ret[m].mean() - ret.mean()) / ret.std():+.3f}"] for g, m in groups.items()]
+    title = (f"Frontier slots of {args.experiment} under uniform valid choice, {machine()}, "
+             f"{args.envs} envs x {args.steps} goal steps (last {tail} left out of the "
+             f"returns), seed {args.seed}, mean valid slots {r[..., 0].mean():.1f}")
+    text = report_text(title, ["chosen frontier", "goal steps", "distance (m)",
+                               "m^2 per step", "successes per 100 steps", "reward per step",
+                               f"return gap over spread, gamma {args.gamma}"], rows)
+    RESULTS.write_text(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
