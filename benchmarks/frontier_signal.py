@@ -10,7 +10,11 @@ frontier is ranked among that step's valid ones by distance and by size; per gro
 (nearest, farthest, largest, smallest, any other): m^2 explored, successes and reward per
 goal step, and the gap of the mean discounted return (``gamma`` 0.99) against all goal
 steps in units of the return's spread: the signal a policy that scores frontiers by
-their features has to learn from.
+their features has to learn from. ``--policy NAME=PATH`` (repeatable) also reports, over
+the same goal steps with at least two valid slots, the mean probability a frontier
+policy gives each of the four kinds, against uniform choice's.
+
+    python benchmarks/frontier_signal.py --policy after=outputs/train/<run>/policy.pt
 """
 
 from __future__ import annotations
@@ -24,16 +28,22 @@ from report import machine, report_text
 from tensordict import TensorDictBase
 
 from torchnav import keys
+from torchnav.perception.map_observation import MapObservation
+from torchnav.policy.actor_critic import ActorCritic
+from torchnav.policy.checkpoint import load_actor_critic
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results" / "frontier_signal.txt"
 GROUPS = ("nearest", "farthest", "largest", "smallest")
 
 
-def frontier_steps(experiment: str, envs: int, steps: int, seed: int) -> torch.Tensor:
-    """Return (steps, envs, 8) rows of uniformly random valid frontier slots: valid
+def frontier_steps(experiment: str, envs: int, steps: int, seed: int,
+                   policies: dict[str, ActorCritic]) -> torch.Tensor:
+    """Return (steps, envs, 8 + 4 P) rows of uniformly random valid frontier slots: valid
     slots, distance rank and size rank of the chosen one among them (0 = nearest /
-    largest), its distance (m), m^2 explored, success, reward, done."""
+    largest), its distance (m), m^2 explored, success, reward, done; then per policy its
+    probabilities of the nearest, farthest, largest and smallest valid frontier."""
+    views = {n: MapObservation(ac.spec.obs) for n, ac in policies.items()}  # each its own map
 
     def act(td: TensorDictBase, gen: torch.Generator) -> TensorDictBase:
         mask = td[keys.FRONTIER_MASK].float()
@@ -46,11 +56,18 @@ def frontier_steps(experiment: str, envs: int, steps: int, seed: int) -> torch.T
         size = f[..., 2].masked_fill(~mask, -float("inf"))
         d_rank = (dist < dist.gather(1, i)).sum(1)
         s_rank = (size > size.gather(1, i)).sum(1)
-        return torch.stack([mask.sum(1).float(), d_rank.float(), s_rank.float(),
+        kinds = torch.stack([dist.argmin(1), dist.masked_fill(~mask, -1.0).argmax(1),
+                             size.argmax(1), size.masked_fill(~mask, float("inf")).argmin(1)], 1)
+        probs = []
+        with torch.no_grad():
+            for n, ac in policies.items():
+                logits = ac.act(views[n](td.clone()))["logits"].masked_fill(~mask, -float("inf"))
+                probs.append(logits.softmax(-1).gather(1, kinds))
+        return torch.cat([torch.stack([mask.sum(1).float(), d_rank.float(), s_rank.float(),
                             10 * dist.gather(1, i)[:, 0],
                             nxt[keys.EXPLORED_AREA] - td[keys.EXPLORED_AREA],
                             nxt[keys.SUCCESS].float(), nxt["reward"][:, 0],
-                            nxt["done"][:, 0].float()], 1)
+                            nxt["done"][:, 0].float()], 1), *probs], 1)
 
     return goal_step_rows([f"experiment={experiment}"], envs, steps, seed, act, row,
                           experiment)
@@ -63,8 +80,15 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=60)
     ap.add_argument("--seed", type=int, default=5)
     ap.add_argument("--gamma", type=float, default=0.99)
+    ap.add_argument("--policy", action="append", default=[], metavar="NAME=PATH")
     args = ap.parse_args()
-    r = frontier_steps(args.experiment, args.envs, args.steps, args.seed)
+    if any("=" not in a for a in args.policy):
+        ap.error(f"--policy={args.policy} must be NAME=PATH entries")
+    policies = {n: load_actor_critic(p) for n, p in (a.split("=", 1) for a in args.policy)}
+    bad = {n: ac.spec.action for n, ac in policies.items() if ac.spec.action != "frontier"}
+    if bad:
+        ap.error(f"--policy {bad}: action must be 'frontier'")
+    r = frontier_steps(args.experiment, args.envs, args.steps, args.seed, policies)
     tail = min(15, args.steps - 1)
     ret = discounted_returns(r[..., 6], r[..., 7], args.gamma)[:-tail]
     r = r[:-tail]
@@ -81,6 +105,14 @@ def main() -> None:
     text = report_text(title, ["chosen frontier", "goal steps", "distance (m)",
                                "m^2 per step", "successes per 100 steps", "reward per step",
                                f"return gap over spread, gamma {args.gamma}"], rows)
+    if policies:
+        uniform = (1 / r[..., 0][many]).mean()
+        prows = [["uniform"] + [f"{uniform:.3f}"] * 4] + [
+            [n] + [f"{r[..., 8 + 4 * j + k][many].mean():.3f}" for k in range(4)]
+            for j, n in enumerate(policies)]
+        text += "\n" + report_text("Frontier policies over the goal steps with two or more "
+                                   "valid slots: mean probability of each kind",
+                                   ["policy"] + [f"p({g})" for g in GROUPS], prows)
     RESULTS.write_text(text)
     print(text)
 

@@ -386,3 +386,47 @@ def test_sigmoid_gaussian_learns_far_goals_through_its_mean_not_its_std():
     assert shares[0] < 0.45 and sum(shares[-3:]) / 3 > 0.8
     assert float(torch.sigmoid(loc).sub(0.5).abs().amax(-1).mean()) > 0.3
     assert float(log_std.detach().abs().max()) < 0.2
+
+
+def _largest_frontier_bandit(n: int, size: int, g: torch.Generator
+                             ) -> tuple[TensorDict, torch.Tensor]:
+    """One-step episodes on a blank map with 2-8 valid frontier slots of random features;
+    the right action is the slot with the largest size feature."""
+    k = 8
+    valid = torch.arange(k) < torch.randint(2, k + 1, (n, 1), generator=g)
+    feats = torch.rand(n, k, 4, generator=g) * valid[..., None]
+    right = feats[..., 2].masked_fill(~valid, -1.0).argmax(1)
+    obs = {keys.MAP_RGB: torch.zeros(n, 1, 3, size, size, dtype=torch.uint8),
+           keys.ORIENTATION: torch.zeros(n, 1, dtype=torch.long),
+           keys.GOAL_CATEGORY: torch.zeros(n, 1, dtype=torch.long),
+           keys.FRONTIER_FEATURES: feats[:, None], keys.FRONTIER_MASK: valid[:, None]}
+    return TensorDict({**obs, "next": TensorDict(
+        {**obs, "done": torch.ones(n, 1, 1, dtype=torch.bool),
+         "terminated": torch.ones(n, 1, 1, dtype=torch.bool)}, [n, 1])}, [n, 1]), right
+
+
+def test_frontier_policy_learns_to_prefer_a_slot_feature():
+    """Reward 1 for the largest valid frontier, at the proof runs' PPO settings (lr 7e-4,
+    raw advantages, 160 samples per update): the slot score, shared by all slots, must
+    learn the size feature: the right slot's probability rises from 0.24 (uniform over
+    2-8 slots) by more than 0.07 in 10 updates (0.24 -> 0.35 at seed 0)."""
+    torch.manual_seed(0)
+    g = torch.Generator().manual_seed(0)
+    ac = ActorCritic(PolicySpec(action="frontier", network="semexp", map_size=48))
+    upd = PPOUpdate(ac, PPOSettings(lr=7e-4, epochs=4, minibatch=32, normalize_advantage=False))
+    test, test_right = _largest_frontier_bandit(256, 48, g)
+
+    def right_probability() -> float:
+        with torch.no_grad():
+            logits = ac.policy(test.clone())["logits"][:, 0]
+        p = logits.masked_fill(~test[keys.FRONTIER_MASK][:, 0], -float("inf")).softmax(-1)
+        return float(p.gather(1, test_right[:, None]).mean())
+
+    start = right_probability()
+    for _ in range(10):
+        batch, right = _largest_frontier_bandit(160, 48, g)
+        ac.act(batch)
+        batch["next", "reward"] = (batch[keys.GOAL_INDEX][:, 0] == right).float().view(-1, 1, 1)
+        upd(batch)
+    assert 0.2 < start < 0.3
+    assert right_probability() - start > 0.07
