@@ -23,14 +23,13 @@ import argparse
 from pathlib import Path
 
 import torch
-from goal_step_rollout import discounted_returns, goal_step_rows
+from goal_step_rollout import discounted_returns, goal_step_rows, policies_from_args
 from report import machine, report_text
 from tensordict import TensorDictBase
 
 from torchnav import keys
 from torchnav.perception.map_observation import MapObservation
 from torchnav.policy.actor_critic import ActorCritic
-from torchnav.policy.checkpoint import load_actor_critic
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results" / "frontier_signal.txt"
@@ -82,9 +81,7 @@ def main() -> None:
     ap.add_argument("--gamma", type=float, default=0.99)
     ap.add_argument("--policy", action="append", default=[], metavar="NAME=PATH")
     args = ap.parse_args()
-    if any("=" not in a for a in args.policy):
-        ap.error(f"--policy={args.policy} must be NAME=PATH entries")
-    policies = {n: load_actor_critic(p) for n, p in (a.split("=", 1) for a in args.policy)}
+    policies = policies_from_args(ap, args.policy)
     bad = {n: ac.spec.action for n, ac in policies.items() if ac.spec.action != "frontier"}
     if bad:
         ap.error(f"--policy {bad}: action must be 'frontier'")

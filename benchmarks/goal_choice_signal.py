@@ -27,7 +27,7 @@ import argparse
 from pathlib import Path
 
 import torch
-from goal_step_rollout import goal_step_rows
+from goal_step_rollout import goal_step_rows, policies_from_args
 from report import machine, report_text
 from tensordict import TensorDictBase
 
@@ -35,7 +35,6 @@ from torchnav import keys
 from torchnav.nav.unexplored_corner_goal import quadrant_explored
 from torchnav.perception.map_observation import MapObservation
 from torchnav.policy.actor_critic import ActorCritic
-from torchnav.policy.checkpoint import load_actor_critic
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results" / "goal_choice_signal.txt"
@@ -94,9 +93,7 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=5)
     ap.add_argument("--policy", action="append", default=[], metavar="NAME=PATH")
     args = ap.parse_args()
-    if any("=" not in a for a in args.policy):
-        ap.error(f"--policy={args.policy} must be NAME=PATH entries")
-    policies = {n: load_actor_critic(p) for n, p in (a.split("=", 1) for a in args.policy)}
+    policies = policies_from_args(ap, args.policy)
     on, _ = goal_steps(True, args.envs, args.steps, args.seed, {})
     off, probs = goal_steps(False, args.envs, args.steps, args.seed, policies)
     rows = [signal_row(True, on), signal_row(False, off)]

@@ -14,6 +14,7 @@ reset in place, so the rows run on across episodes (``done`` marks the last step
 
 from __future__ import annotations
 
+import argparse
 from collections.abc import Callable
 from pathlib import Path
 
@@ -23,6 +24,8 @@ from tensordict import TensorDictBase
 from torchrl.envs.utils import step_mdp
 from tqdm import tqdm
 
+from torchnav.policy.actor_critic import ActorCritic
+from torchnav.policy.checkpoint import load_actor_critic
 from torchnav.policy.config_objects import policy_spec
 from torchnav.policy.policy_env import policy_env
 from torchnav.policy.trainer import training_env_options
@@ -65,3 +68,12 @@ def discounted_returns(reward: torch.Tensor, done: torch.Tensor, gamma: float) -
         acc = reward[t] + gamma * acc * (1 - done[t])
         out[t] = acc
     return out
+
+
+def policies_from_args(ap: argparse.ArgumentParser, entries: list[str]
+                       ) -> dict[str, ActorCritic]:
+    """Return {name: policy} of ``--policy NAME=PATH`` entries (an argparse error if one
+    lacks its ``=``)."""
+    if any("=" not in a for a in entries):
+        ap.error(f"--policy={entries} must be NAME=PATH entries")
+    return {n: load_actor_critic(p) for n, p in (a.split("=", 1) for a in entries)}
