@@ -8,11 +8,12 @@ the 8 largest frontier clusters, reward type 2, no test-time strategies, 64 trai
 houses) with a uniformly random valid slot every goal step. Each goal step's chosen
 frontier is ranked among that step's valid ones by distance and by size; per group
 (the nearest, farthest, largest or smallest of two or more; the one valid frontier; all
-goal steps): m^2 explored, successes and reward per goal step, and the gap of the mean discounted return (``gamma`` 0.99) against all goal
-steps in units of the return's spread: the signal a policy that scores frontiers by
-their features has to learn from. ``--policy NAME=PATH`` (repeatable) also reports, over
-the same goal steps with at least two valid slots, the mean probability a frontier
-policy gives each of the four kinds, against uniform choice's.
+goal steps): m^2 explored, successes and reward per goal step, and the gap of the mean
+discounted return (``gamma`` 0.99) against all goal steps in units of the return's
+spread: the signal a policy that scores frontiers by their features has to learn from.
+``--policy NAME=PATH`` (repeatable) also reports, over the same goal steps with at least
+two valid slots, the mean probability a frontier policy gives each of the four kinds,
+against uniform choice's.
 
     python benchmarks/frontier_signal.py --policy after=outputs/train/<run>/policy.pt
 """
