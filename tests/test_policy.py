@@ -13,6 +13,7 @@ from torchnav.policy.backbones import backbone, load_backbone_weights
 from torchnav.policy.beta import IndependentBeta
 from torchnav.policy.candidate_goal import CandidateGoal
 from torchnav.policy.checkpoint import load_actor_critic, save_atomic
+from torchnav.policy.frontier_bandit import bandit_batch, bandit_curve, right_probability
 from torchnav.policy.frontier_candidates import FrontierCandidates
 from torchnav.policy.map_encoder import MapEncoder
 from torchnav.policy.policy_env import policy_env
@@ -388,45 +389,28 @@ def test_sigmoid_gaussian_learns_far_goals_through_its_mean_not_its_std():
     assert float(log_std.detach().abs().max()) < 0.2
 
 
-def _largest_frontier_bandit(n: int, size: int, g: torch.Generator
-                             ) -> tuple[TensorDict, torch.Tensor]:
-    """One-step episodes on a blank map with 2-8 valid frontier slots of random features;
-    the right action is the slot with the largest size feature."""
-    k = 8
-    valid = torch.arange(k) < torch.randint(2, k + 1, (n, 1), generator=g)
-    feats = torch.rand(n, k, 4, generator=g) * valid[..., None]
-    right = feats[..., 2].masked_fill(~valid, -1.0).argmax(1)
-    obs = {keys.MAP_RGB: torch.zeros(n, 1, 3, size, size, dtype=torch.uint8),
-           keys.ORIENTATION: torch.zeros(n, 1, dtype=torch.long),
-           keys.GOAL_CATEGORY: torch.zeros(n, 1, dtype=torch.long),
-           keys.FRONTIER_FEATURES: feats[:, None], keys.FRONTIER_MASK: valid[:, None]}
-    return TensorDict({**obs, "next": TensorDict(
-        {**obs, "done": torch.ones(n, 1, 1, dtype=torch.bool),
-         "terminated": torch.ones(n, 1, 1, dtype=torch.bool)}, [n, 1])}, [n, 1]), right
-
-
 def test_frontier_policy_learns_to_prefer_a_slot_feature():
     """Reward 1 for the largest valid frontier, at the proof runs' PPO settings (lr 7e-4,
     raw advantages, 160 samples per update): the slot score, shared by all slots, must
     learn the size feature: the right slot's probability rises from 0.24 (uniform over
-    2-8 slots) by more than 0.07 in 10 updates (0.24 -> 0.35 at seed 0)."""
-    torch.manual_seed(0)
-    g = torch.Generator().manual_seed(0)
-    ac = ActorCritic(PolicySpec(action="frontier", network="semexp", map_size=48))
-    upd = PPOUpdate(ac, PPOSettings(lr=7e-4, epochs=4, minibatch=32, normalize_advantage=False))
-    test, test_right = _largest_frontier_bandit(256, 48, g)
-
-    def right_probability() -> float:
-        with torch.no_grad():
-            logits = ac.policy(test.clone())["logits"][:, 0]
-        p = logits.masked_fill(~test[keys.FRONTIER_MASK][:, 0], -float("inf")).softmax(-1)
-        return float(p.gather(1, test_right[:, None]).mean())
-
-    start = right_probability()
-    for _ in range(10):
-        batch, right = _largest_frontier_bandit(160, 48, g)
-        ac.act(batch)
-        batch["next", "reward"] = (batch[keys.GOAL_INDEX][:, 0] == right).float().view(-1, 1, 1)
-        upd(batch)
+    2-8 slots) by more than 0.07 in 10 updates."""
+    settings = PPOSettings(lr=7e-4, epochs=4, minibatch=32, normalize_advantage=False)
+    start, end = bandit_curve(settings, gap=1.0, noise=0.0, updates=10, every=10)
     assert 0.2 < start < 0.3
-    assert right_probability() - start > 0.07
+    assert end - start > 0.07
+
+
+def test_right_probability_of_equal_scores_is_one_over_the_valid_slots():
+    """With the slot score zeroed every valid slot is equally likely, so the right slot's
+    mean probability is the mean of 1 / (valid slots): masked slots must get none."""
+    g = torch.Generator().manual_seed(3)
+    ac = ActorCritic(PolicySpec(action="frontier", network="semexp", map_size=48))
+    torch.nn.init.zeros_(ac.actor.module[0].module.score[-1].weight)
+    batch, right = bandit_batch(64, 48, g)
+    expected = (1.0 / batch[keys.FRONTIER_MASK][:, 0].sum(-1).float()).mean()
+    assert right_probability(ac, batch, right) == pytest.approx(float(expected), abs=1e-6)
+
+
+def test_bandit_curve_rejects_a_gap_that_is_not_positive():
+    with pytest.raises(ValueError, match="gap=0.0"):
+        bandit_curve(PPOSettings(), gap=0.0, noise=1.0, updates=1)
