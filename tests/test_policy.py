@@ -411,6 +411,8 @@ def test_right_probability_of_equal_scores_is_one_over_the_valid_slots():
     assert right_probability(ac, batch, right) == pytest.approx(float(expected), abs=1e-6)
 
 
-def test_bandit_curve_rejects_a_gap_that_is_not_positive():
+def test_bandit_curve_rejects_a_gap_that_is_not_positive_and_a_zero_interval():
     with pytest.raises(ValueError, match="gap=0.0"):
         bandit_curve(PPOSettings(), gap=0.0, noise=1.0, updates=1)
+    with pytest.raises(ValueError, match="every=0"):
+        bandit_curve(PPOSettings(), gap=1.0, noise=1.0, updates=1, every=0)

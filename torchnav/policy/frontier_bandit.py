@@ -58,6 +58,8 @@ def bandit_curve(settings: PPOSettings, gap: float, noise: float, updates: int,
     of ``updates`` PPO updates of ``samples`` episodes each (SemExp's CNN)."""
     if gap <= 0 or noise < 0:
         raise ValueError(f"gap={gap} must be > 0 and noise={noise} >= 0")
+    if updates < 1 or every < 1 or samples < 1:
+        raise ValueError(f"updates={updates}, every={every} and samples={samples} must be >= 1")
     torch.manual_seed(seed)
     g = torch.Generator().manual_seed(seed)
     ac = ActorCritic(PolicySpec(action="frontier", network="semexp", map_size=map_size))
