@@ -25,6 +25,7 @@ SMALL = dict(network="semexp", pool=1)
 
 
 @pytest.fixture(scope="module", params=[("continuous", "beta"),
+                                        ("continuous", "beta_free"),
                                         ("continuous", "sigmoid_gaussian"),
                                         ("discrete", "beta"), ("frontier", "beta")])
 def env_and_policy(request):
@@ -199,7 +200,7 @@ def _fixed_batch(spec: PolicySpec, b: int = 4, t: int = 6) -> TensorDict:
     return batch
 
 
-@pytest.mark.parametrize("dist", ["beta", "sigmoid_gaussian"])
+@pytest.mark.parametrize("dist", ["beta", "beta_free", "sigmoid_gaussian"])
 def test_one_ppo_update_lowers_the_loss_on_a_fixed_batch(dist):
     torch.manual_seed(0)
     spec = PolicySpec(goal_distribution=dist, **SMALL)
@@ -387,6 +388,34 @@ def test_sigmoid_gaussian_learns_far_goals_through_its_mean_not_its_std():
     assert shares[0] < 0.45 and sum(shares[-3:]) / 3 > 0.8
     assert float(torch.sigmoid(loc).sub(0.5).abs().amax(-1).mean()) > 0.3
     assert float(log_std.detach().abs().max()) < 0.2
+
+
+def test_free_beta_starts_uniform_and_learns_far_goals_by_turning_u_shaped():
+    """The same far-goal reward: the free Beta starts exactly uniform (log-density 0, the
+    random-goal policy's distribution) and learns far goals symmetrically, with all four
+    concentrations falling below 1 (U-shaped), not by a shift to one side."""
+    torch.manual_seed(0)
+    g = torch.Generator().manual_seed(0)
+    ac = ActorCritic(PolicySpec(action="continuous", goal_distribution="beta_free",
+                                network="semexp", map_size=48))
+    upd = PPOUpdate(ac, PPOSettings(lr=2.5e-3, epochs=4, minibatch=32,
+                                    normalize_advantage=False))
+    shares = []
+    for i in range(12):
+        batch, _ = _quadrant_bandit(160, 48, g)
+        ac.act(batch)
+        if i == 0:
+            assert batch[ac.log_prob_key].abs().max() < 1e-6
+        far = ((batch[keys.GOAL][:, 0] - 0.5).abs().amax(-1) > 0.3).float()
+        shares.append(float(far.mean()))
+        batch["next", "reward"] = far.view(-1, 1, 1)
+        upd(batch)
+    with torch.no_grad():
+        out = ac.policy(batch.clone())
+    c = torch.cat([out["concentration1"], out["concentration0"]], -1)[:, 0].mean(0)
+    assert 0.55 < shares[0] < 0.72  # uniform: 1 - 0.6^2 = 0.64 of goals are far
+    assert sum(shares[-3:]) / 3 > 0.9
+    assert bool((c < 0.5).all()), c
 
 
 def test_frontier_policy_learns_to_prefer_a_slot_feature():

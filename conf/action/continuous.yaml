@@ -1,2 +1,2 @@
 name: continuous  # goal in [0, 1]^2 of the local map
-goal_distribution: beta  # beta (per coordinate, unimodal) | sigmoid_gaussian (SemExp's)
+goal_distribution: beta  # beta (per coordinate, unimodal) | beta_free (starts uniform, may turn U-shaped) | sigmoid_gaussian (SemExp's)

@@ -7,7 +7,9 @@ backbone, map size, ...); :class:`ActorCritic` builds it as TensorDict modules:
   ``map_rgb``, ``orientation`` and ``goal_category`` -> ``hidden``;
 * ``actor``: a ``ProbabilisticActor`` on ``hidden``:
   ``continuous`` -> ``goal`` ~ Beta per coordinate (``goal_distribution="beta"``:
-  concentrations 1 + softplus, so unimodal; initialised near uniform) or SemExp's
+  concentrations 1 + softplus, so unimodal; initialised near uniform; ``"beta_free"``:
+  concentrations exp(linear), initialised at exactly 1, i.e. uniform like the
+  random-goal policy, and free to fall below 1, i.e. U-shaped: far goals) or SemExp's
   sigmoid of a Gaussian (``"sigmoid_gaussian"``: state-independent log std, initialised
   at N(0, 1); U-shaped once the std grows), ``discrete`` -> ``goal_index`` ~ Categorical over
   the fixed candidates, ``frontier`` -> ``goal_index`` ~ MaskedCategorical over the
@@ -54,7 +56,7 @@ from torchnav.policy.sigmoid_gaussian import IndependentSigmoidGaussian
 OBSERVATIONS = {"standard": (keys.MAP_STD, 24), "height": (keys.MAP_STD, 24),
                 "compressed": (keys.MAP_RGB, 3)}
 ACTIONS = ("continuous", "discrete", "frontier")
-GOAL_DISTRIBUTIONS = ("beta", "sigmoid_gaussian")  # of the continuous action
+GOAL_DISTRIBUTIONS = ("beta", "beta_free", "sigmoid_gaussian")  # of the continuous action
 
 
 @dataclass(frozen=True)
@@ -107,16 +109,25 @@ class PolicySpec:
 
 
 class BetaHead(nn.Module):
-    """hidden -> Beta concentrations (1 + softplus) of the two goal coordinates."""
+    """hidden -> Beta concentrations of the two goal coordinates: ``1 + softplus``
+    (unimodal, starts near uniform) or, with ``free``, ``exp`` of a zero-initialised
+    layer (starts exactly uniform; below 1 is U-shaped), log-concentrations clamped to
+    [-3, 3]."""
 
-    def __init__(self, hidden: int):
+    def __init__(self, hidden: int, free: bool = False):
         super().__init__()
+        self.free = free
         self.linear = nn.Linear(hidden, 4)
-        nn.init.normal_(self.linear.weight, std=0.01)
-        nn.init.constant_(self.linear.bias, -2.0)  # 1 + softplus(-2) = 1.13: near uniform
+        if free:
+            nn.init.zeros_(self.linear.weight)
+            nn.init.zeros_(self.linear.bias)
+        else:
+            nn.init.normal_(self.linear.weight, std=0.01)
+            nn.init.constant_(self.linear.bias, -2.0)  # 1 + softplus(-2) = 1.13: near uniform
 
     def forward(self, h: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        c = 1.0 + F.softplus(self.linear(h))
+        z = self.linear(h)
+        c = z.clamp(-3.0, 3.0).exp() if self.free else 1.0 + F.softplus(z)
         return c[..., :2], c[..., 2:]
 
 
@@ -156,11 +167,13 @@ def _small_init(linear: nn.Linear) -> nn.Linear:
 def _actor(spec: PolicySpec) -> ProbabilisticActor:
     h, out = spec.hidden, [spec.action_key]
     if spec.action == "continuous":
-        module, params, dist = ((BetaHead, ["concentration1", "concentration0"],
-                                 IndependentBeta) if spec.goal_distribution == "beta" else
-                                (SigmoidGaussianHead, ["loc", "scale"],
-                                 IndependentSigmoidGaussian))
-        head = TensorDictModule(module(h), in_keys=[keys.HIDDEN], out_keys=params)
+        if spec.goal_distribution == "sigmoid_gaussian":
+            module, params, dist = (SigmoidGaussianHead(h), ["loc", "scale"],
+                                    IndependentSigmoidGaussian)
+        else:
+            module, params, dist = (BetaHead(h, free=spec.goal_distribution == "beta_free"),
+                                    ["concentration1", "concentration0"], IndependentBeta)
+        head = TensorDictModule(module, in_keys=[keys.HIDDEN], out_keys=params)
         return ProbabilisticActor(head, in_keys=params, out_keys=out,
                                   distribution_class=dist, return_log_prob=True)
     if spec.action == "discrete":
