@@ -18,7 +18,7 @@ experiment_name: proof_of_learning_beta_free
 action:
   goal_distribution: beta_free
 train:
-  total_frames: 12000
+  total_frames: 8000  # 50 iterations, 55 min on the 2-core machine of the run
   eval_every: 25
   ppo:
     lr: 2.5e-3
