@@ -6,16 +6,18 @@
 Draws ``--episodes`` episodes with SemExp's sampling rule from the training houses of
 ``--experiment`` (its ``train.num_scenes`` first train houses) at ``--seed``, which is
 not the training run's seed, so the houses are seen and the episodes are new. Every
-``--policy`` (a policy.pt; actions sampled) and the random-goal policy run those same
-episodes in the training envs (the training's test-time strategies: none by default),
-so the runs pair episode by episode. Set beside a val evaluation of the same policies,
-this says whether what a run gained in training holds on unseen houses.
+``--policy`` (a policy.pt; actions sampled; its env built from its own stored network
+settings) and the random-goal policy run those same episodes in the training envs (the
+training's test-time strategies: none by default), so the runs pair episode by episode.
+Set beside a val evaluation of the same policies, this says whether what a run gained
+in training holds on unseen houses.
 """
 
 from __future__ import annotations
 
 import argparse
 import functools
+from dataclasses import replace
 from pathlib import Path
 
 import torch
@@ -46,11 +48,12 @@ def successes_by_policy(experiment: str, policies: dict, episodes: int, envs: in
     store = SceneStore()
     draw = EpisodeSource(options["split"], store, seed, num_scenes=options["num_scenes"])
     frozen = [draw.next()[1] for _ in range(episodes)]
-    acts = {n: functools.partial(ac.act, sample=True) for n, ac in policies.items()}
-    acts["random"] = goal_policy("random", cfg.mapping.map_size, seed)
+    runs = {n: (ac.spec, functools.partial(ac.act, sample=True)) for n, ac in policies.items()}
+    runs["random"] = (replace(policy_spec(cfg), action="continuous"),  # it names a goal
+                      goal_policy("random", cfg.mapping.map_size, seed))
     summaries, wins = {}, {}
-    for name, act in acts.items():
-        env = policy_env(policy_spec(cfg), num_envs=envs, store=store, **options)
+    for name, (spec, act) in runs.items():
+        env = policy_env(spec, num_envs=envs, store=store, **options)  # the policy's own obs
         objectnav_env(env).source = EpisodeSource(options["split"], store, seed,
                                                   sample=False, episodes=frozen)
         torch.manual_seed(seed)
