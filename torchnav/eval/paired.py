@@ -1,11 +1,14 @@
-"""Paired comparison of two evaluation runs on the same episodes: a two-sided sign test.
+"""Paired comparison of two policies on the same episodes: a two-sided sign test.
 
 Two policies run on one frozen episode set can be compared episode by episode: A "wins"
-an episode that it succeeds on and B fails, "loses" one where the reverse holds. Under
-"no difference" each discordant episode is a fair coin, so the exact binomial tail gives
-the p value; ties are dropped.
+an episode that it succeeds on more often than B, "loses" one where the reverse holds.
+Under "no difference" each discordant episode is a fair coin, so the exact binomial tail
+gives the p value; ties are dropped. A side may be several runs of one stochastic policy
+(the same episodes, other seeds): an episode's value is then its mean over those runs,
+and the SR's confidence interval treats the episode, not the run, as the unit.
 
     python -m torchnav.eval.paired outputs/eval/A outputs/eval/B
+    python -m torchnav.eval.paired A-s0,A-s1,A-s2 B-s0,B-s1,B-s2   # seeds pooled per episode
 
 >>> sign_test_p(9, 5)
 0.424
@@ -17,8 +20,14 @@ from __future__ import annotations
 
 import argparse
 import json
+from collections.abc import Sequence
 from math import comb
 from pathlib import Path
+
+import torch
+
+from torchnav.eval.metrics import METRIC_NAMES, summarize
+from torchnav.eval.table import markdown_table
 
 
 def sign_test_p(won: int, lost: int) -> float:
@@ -28,13 +37,25 @@ def sign_test_p(won: int, lost: int) -> float:
     return round(min(1.0, 2 * tail), 3)
 
 
-def successes(run_dir: str | Path) -> dict[int, float]:
-    """Return {episode_index: success} of an evaluation run's ``episodes.jsonl``."""
-    path = Path(run_dir) / "episodes.jsonl"
-    if not path.exists():
-        raise FileNotFoundError(f"run_dir={str(run_dir)!r} holds no episodes.jsonl")
-    recs = (json.loads(line) for line in path.read_text().splitlines() if line.strip())
-    return {int(r["episode_index"]): float(r["success"]) for r in recs}
+def episode_means(run_dirs: str | Path | Sequence[str | Path],
+                  key: str = "success") -> dict[int, float]:
+    """Return {episode_index: mean of ``key``} over one or more runs' ``episodes.jsonl``.
+
+    Only episodes that every run holds are kept, so each mean is over all the runs."""
+    dirs = [run_dirs] if isinstance(run_dirs, (str, Path)) else list(run_dirs)
+    if not dirs:
+        raise ValueError("run_dirs: give at least one evaluation run directory")
+    runs = []
+    for d in dirs:
+        path = Path(d) / "episodes.jsonl"
+        if not path.exists():
+            raise FileNotFoundError(f"run_dir={str(d)!r} holds no episodes.jsonl")
+        recs = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+        if recs and key not in recs[0]:
+            raise KeyError(f"key={key!r} is not in {path}; it holds {sorted(recs[0])}")
+        runs.append({int(r["episode_index"]): float(r[key]) for r in recs})
+    shared = set.intersection(*(set(r) for r in runs))
+    return {i: sum(r[i] for r in runs) / len(runs) for i in sorted(shared)}
 
 
 def compare(a: dict[int, float], b: dict[int, float]) -> tuple[int, int, float]:
@@ -47,17 +68,28 @@ def compare(a: dict[int, float], b: dict[int, float]) -> tuple[int, int, float]:
     return won, lost, sign_test_p(won, lost)
 
 
+def pooled_summary(run_dirs: Sequence[str | Path], episodes: Sequence[int]) -> dict:
+    """Return :func:`summarize`'s SR, SPL, DTS, D-* (with 95% CIs over ``episodes``) of the
+    per-episode means over ``run_dirs``."""
+    per = {k: torch.tensor([episode_means(run_dirs, k)[i] for i in episodes])
+           for k in METRIC_NAMES}
+    return summarize(per)
+
+
 def main() -> None:
-    ap = argparse.ArgumentParser(description="paired sign test of two evaluation runs")
-    ap.add_argument("run_a")
-    ap.add_argument("run_b")
+    ap = argparse.ArgumentParser(description="paired sign test of two policies' evaluation runs")
+    ap.add_argument("run_a", help="a run directory, or several (one policy, other seeds) "
+                                  "joined by commas")
+    ap.add_argument("run_b", help="the same for policy B")
     args = ap.parse_args()
-    a, b = successes(args.run_a), successes(args.run_b)
-    won, lost, p = compare(a, b)
-    n = len(set(a) & set(b))
-    print(f"{n} shared episodes: SR {sum(a[i] for i in a if i in b) / n:.3f} vs "
-          f"{sum(b[i] for i in b if i in a) / n:.3f}; A won {won}, lost {lost}, "
-          f"two-sided sign test p = {p}")
+    sides = [args.run_a.split(","), args.run_b.split(",")]
+    sr = [episode_means(s) for s in sides]
+    both = sorted(set(sr[0]) & set(sr[1]))
+    won, lost, p = compare(*sr)
+    rows = [dict(pooled_summary(s, both), name=f"{name} ({len(s)} run{'s' * (len(s) > 1)})")
+            for name, s in zip("AB", sides, strict=True)]
+    print(markdown_table(rows))
+    print(f"{len(both)} shared episodes: A won {won}, lost {lost}, two-sided sign test p = {p}")
 
 
 if __name__ == "__main__":
