@@ -43,23 +43,36 @@ def _row(i, success, spl):
 
 def test_seeds_of_one_policy_pool_per_episode_over_the_shared_episodes(tmp_path, capsys,
                                                                       monkeypatch):
-    s0 = _run(tmp_path / "a0", [_row(0, 1, 0.5), _row(1, 0, 0.0), _row(2, 1, 1.0)])
-    s1 = _run(tmp_path / "a1", [_row(0, 1, 0.3), _row(1, 0, 0.0)])  # episode 2 not run
-    b = _run(tmp_path / "b", [_row(0, 0, 0.0), _row(1, 1, 0.2), _row(2, 1, 0.4)])
-    assert episode_means([s0, s1]) == {0: 1.0, 1: 0.0}
-    assert episode_means([s0, s1], "spl") == pytest.approx({0: 0.4, 1: 0.0})
-    assert compare(episode_means([s0, s1]), episode_means(b)) == (1, 1, 1.0)
-    pooled = pooled_summary([s0, s1], [0, 1])
-    assert pooled["SR"] == 0.5 and pooled["SPL"] == pytest.approx(0.2) and pooled["D-DTS"] == 1.0
-    # the CI is over the 2 episodes' means (1, 0): 1.96 * 0.707 / sqrt(2); over the 4 runs'
-    # outcomes (1, 1, 0, 0) it would be 1.96 * 0.577 / 2 = 0.566
-    assert pooled["SR_ci"] == pytest.approx(0.98)
-    monkeypatch.setattr("sys.argv", ["paired", f"{s0},{s1}", str(b)])
+    a0 = _run(tmp_path / "a0", [_row(0, 1, 0.5), _row(1, 0, 0.0), _row(2, 0, 0.0),
+                                _row(3, 1, 1.0)])  # episode 3: not in a1, so left out
+    a1 = _run(tmp_path / "a1", [_row(0, 1, 0.3), _row(1, 1, 0.6), _row(2, 0, 0.0)])
+    b0 = _run(tmp_path / "b0", [_row(0, 0, 0.0), _row(1, 1, 0.2), _row(2, 1, 0.4)])
+    b1 = _run(tmp_path / "b1", [_row(0, 1, 0.1), _row(1, 0, 0.0), _row(2, 0, 0.0)])
+    with open(b1 / "episodes.jsonl", "a") as f:
+        f.write('{"episode_index": 7, "succ')  # a torn last line, as a killed run leaves
+    a, b = episode_means([a0, a1]), episode_means([b0, b1])
+    assert a == {0: 1.0, 1: 0.5, 2: 0.0} and b == {0: 0.5, 1: 0.5, 2: 0.5}
+    assert episode_means([a0, a1], "spl") == pytest.approx({0: 0.4, 1: 0.3, 2: 0.0})
+    assert compare(a, b) == (1, 1, 1.0)  # 1 > 0.5 won, 0.5 = 0.5 tied, 0 < 0.5 lost
+    pooled = pooled_summary([a0, a1], [0, 1, 2])
+    assert pooled["SR"] == 0.5 and pooled["SPL"] == pytest.approx(0.7 / 3)
+    assert pooled["D-DTS"] == 1.0  # per-episode means 0, 1, 2
+    # the CI is over the 3 episodes' means (1, 0.5, 0): 1.96 * 0.5 / sqrt(3) = 0.566; over
+    # the 6 runs' outcomes (1, 0, 0, 1, 1, 0) it would be 1.96 * 0.548 / sqrt(6) = 0.438
+    assert pooled["SR_ci"] == pytest.approx(0.5658, abs=1e-4)
+    monkeypatch.setattr("sys.argv", ["paired", f"{a0},{a1}", f"{b0},{b1}"])
     main()
     out = capsys.readouterr().out
-    assert "| A (2 runs) | 2 | 0.500 ± 0.980" in out and "| B (1 run) | 2 | 0.500 ±" in out
-    assert "A won 1, lost 1, two-sided sign test p = 1.0" in out
-    with pytest.raises(KeyError, match="key='reward'"):
-        episode_means(b, "reward")
+    assert "| A (2 runs) | 3 | 0.500 ± 0.566" in out and "| B (2 runs) | 3 | 0.500 ± 0.000" in out
+    assert "3 shared episodes: A won 1, lost 1, two-sided sign test p = 1.0" in out
+    monkeypatch.setattr("sys.argv", ["paired", f"{a0},{a1}", str(b0)])
+    with pytest.raises(SystemExit):
+        main()
+    assert "run_a has 2 runs and run_b 1" in capsys.readouterr().err
+    with pytest.raises(KeyError, match="key=reward: episode 0"):
+        episode_means(b0, "reward")
+    gap = _run(tmp_path / "gap", [_row(0, 1, 0.5), {"episode_index": 1, "success": 1.0}])
+    with pytest.raises(KeyError, match="key=spl: episode 1 of"):
+        episode_means(gap, "spl")
     with pytest.raises(ValueError, match="run_dirs"):
         episode_means([])

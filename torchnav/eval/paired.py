@@ -4,8 +4,9 @@ Two policies run on one frozen episode set can be compared episode by episode: A
 an episode that it succeeds on more often than B, "loses" one where the reverse holds.
 Under "no difference" each discordant episode is a fair coin, so the exact binomial tail
 gives the p value; ties are dropped. A side may be several runs of one stochastic policy
-(the same episodes, other seeds): an episode's value is then its mean over those runs,
-and the SR's confidence interval treats the episode, not the run, as the unit.
+(the same episodes, other seeds; as many on each side): an episode's value is then its
+mean over those runs, and the confidence intervals treat the episode, not the run, as
+the unit.
 
     python -m torchnav.eval.paired outputs/eval/A outputs/eval/B
     python -m torchnav.eval.paired A-s0,A-s1,A-s2 B-s0,B-s1,B-s2   # seeds pooled per episode
@@ -19,7 +20,6 @@ and the SR's confidence interval treats the episode, not the run, as the unit.
 from __future__ import annotations
 
 import argparse
-import json
 from collections.abc import Sequence
 from math import comb
 from pathlib import Path
@@ -27,6 +27,7 @@ from pathlib import Path
 import torch
 
 from torchnav.eval.metrics import METRIC_NAMES, summarize
+from torchnav.eval.results_store import stored_records
 from torchnav.eval.table import markdown_table
 
 
@@ -50,10 +51,12 @@ def episode_means(run_dirs: str | Path | Sequence[str | Path],
         path = Path(d) / "episodes.jsonl"
         if not path.exists():
             raise FileNotFoundError(f"run_dir={str(d)!r} holds no episodes.jsonl")
-        recs = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
-        if recs and key not in recs[0]:
-            raise KeyError(f"key={key!r} is not in {path}; it holds {sorted(recs[0])}")
-        runs.append({int(r["episode_index"]): float(r[key]) for r in recs})
+        records, _ = stored_records(path.read_text())
+        for i, r in records.items():
+            if not isinstance(r.get(key), (int, float)):
+                raise KeyError(f"key={key}: episode {i} of {path} holds no number for it; "
+                               f"it holds {sorted(r)}")
+        runs.append({i: float(r[key]) for i, r in records.items()})
     shared = set.intersection(*(set(r) for r in runs))
     return {i: sum(r[i] for r in runs) / len(runs) for i in sorted(shared)}
 
@@ -68,12 +71,12 @@ def compare(a: dict[int, float], b: dict[int, float]) -> tuple[int, int, float]:
     return won, lost, sign_test_p(won, lost)
 
 
-def pooled_summary(run_dirs: Sequence[str | Path], episodes: Sequence[int]) -> dict:
+def pooled_summary(run_dirs: Sequence[str | Path], episodes: Sequence[int]
+                   ) -> dict[str, float | int]:
     """Return :func:`summarize`'s SR, SPL, DTS, D-* (with 95% CIs over ``episodes``) of the
     per-episode means over ``run_dirs``."""
-    per = {k: torch.tensor([episode_means(run_dirs, k)[i] for i in episodes])
-           for k in METRIC_NAMES}
-    return summarize(per)
+    means = {k: episode_means(run_dirs, k) for k in METRIC_NAMES}
+    return summarize({k: torch.tensor([m[i] for i in episodes]) for k, m in means.items()})
 
 
 def main() -> None:
@@ -83,6 +86,9 @@ def main() -> None:
     ap.add_argument("run_b", help="the same for policy B")
     args = ap.parse_args()
     sides = [args.run_a.split(","), args.run_b.split(",")]
+    if len(sides[0]) != len(sides[1]):  # a mean of 5 runs ties less often than one run
+        ap.error(f"run_a has {len(sides[0])} runs and run_b {len(sides[1])}: pool as many "
+                 "seeds on each side, or the sign test is biased")
     sr = [episode_means(s) for s in sides]
     both = sorted(set(sr[0]) & set(sr[1]))
     won, lost, p = compare(*sr)

@@ -32,6 +32,28 @@ def config_diff(old: dict, new: dict, prefix: str = "") -> list[str]:
     return out
 
 
+def stored_records(text: str) -> tuple[dict[int, dict], int]:
+    """Return ({episode_index: record}, characters kept) of an ``episodes.jsonl`` text.
+
+    Reading stops at a torn last line (no newline, or not JSON); a repeated index keeps
+    its first record.
+
+    >>> stored_records('{"episode_index": 2}\\n{"episode_index": 2, "x": 1}\\n{"epi')
+    ({2: {'episode_index': 2}}, 50)
+    """
+    records, kept = {}, 0
+    for line in text.splitlines(keepends=True):
+        try:
+            rec = json.loads(line)
+        except json.JSONDecodeError:
+            break  # a torn last line from a killed run
+        if not line.endswith("\n"):
+            break
+        records.setdefault(int(rec["episode_index"]), rec)
+        kept += len(line)
+    return records, kept
+
+
 class ResultsStore:
     """Append-only per-episode records of one evaluation run; see the module doc."""
 
@@ -52,19 +74,10 @@ class ResultsStore:
         self.path = self.dir / "episodes.jsonl"
         self.records: dict[int, dict] = {}
         if self.path.exists():
-            lines = self.path.read_text().splitlines(keepends=True)
-            good = []
-            for line in lines:
-                try:
-                    rec = json.loads(line)
-                except json.JSONDecodeError:
-                    break  # a torn last line from a killed run
-                if not line.endswith("\n"):
-                    break
-                self.records.setdefault(int(rec["episode_index"]), rec)
-                good.append(line)
-            if len(good) != len(lines):
-                self.path.write_text("".join(good))
+            text = self.path.read_text()
+            self.records, kept = stored_records(text)
+            if kept != len(text):
+                self.path.write_text(text[:kept])
 
     @property
     def done(self) -> set[int]:
