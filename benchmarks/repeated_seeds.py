@@ -5,7 +5,7 @@
     # table + results/repeated_seeds_val_mini_none_s0-4.{txt,png}
 
 A sampled policy's SR on 50 episodes is one draw of its action noise: run 14's policies
-and random goal move by 0.06-0.14 between seeds. This runs ``recipes/evaluate.py`` for
+and random goal move by 0.08-0.16 across 10 seeds. This runs ``recipes/evaluate.py`` for
 every ``--policy`` (a policy.pt, ``policy=rl``, actions sampled) and for the random-goal
 policy at seeds ``--first-seed`` .. ``--first-seed`` + ``--seeds`` - 1 on ``--split`` with
 ``--enhance`` (default: none, as PPO trains), each run in ``--out``/<name>-s<seed> (a run
@@ -71,7 +71,7 @@ def seed_picture(path: Path, runs: dict[str, list[Path]], episodes: list[int],
     for x, (name, dirs) in enumerate(runs.items()):
         srs = seed_srs(dirs, episodes)
         ax.bar(x, pooled[name], width=0.6, color="0.85")
-        offsets = [0.08 * (i - (len(srs) - 1) / 2) for i in range(len(srs))]  # seed order
+        offsets = [0.5 * (i / max(len(srs) - 1, 1) - 0.5) for i in range(len(srs))]
         ax.scatter([x + o for o in offsets], srs, color="k", s=14, zorder=3)
     ax.set_xticks(range(len(runs)), list(runs))
     ax.set_ylabel("SR (dots: one seed each, in order;\nbar: pooled)")
