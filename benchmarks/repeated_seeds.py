@@ -59,21 +59,19 @@ def seed_srs(dirs: list[Path], episodes: list[int]) -> list[float]:
     return [sum(m[i] for i in episodes) / len(episodes) for m in map(episode_means, dirs)]
 
 
-def seed_picture(path: Path, runs: dict[str, list[Path]], episodes: list[int],
-                 pooled: dict[str, float]) -> None:
+def seed_picture(path: Path, srs: dict[str, list[float]], pooled: dict[str, float]) -> None:
     """Write a PNG of each policy's SR at every seed (dots) and pooled (a bar)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(1.6 + 1.4 * len(runs), 3.2))
-    for x, (name, dirs) in enumerate(runs.items()):
-        srs = seed_srs(dirs, episodes)
+    fig, ax = plt.subplots(figsize=(1.6 + 1.4 * len(srs), 3.2))
+    for x, (name, values) in enumerate(srs.items()):
         ax.bar(x, pooled[name], width=0.6, color="0.85")
-        offsets = [0.5 * (i / max(len(srs) - 1, 1) - 0.5) for i in range(len(srs))]
-        ax.scatter([x + o for o in offsets], srs, color="k", s=14, zorder=3)
-    ax.set_xticks(range(len(runs)), list(runs))
+        offsets = [0.5 * (i / max(len(values) - 1, 1) - 0.5) for i in range(len(values))]
+        ax.scatter([x + o for o in offsets], values, color="k", s=14, zorder=3)
+    ax.set_xticks(range(len(srs)), list(srs))
     ax.set_ylabel("SR (dots: one seed each, in order;\nbar: pooled)")
     ax.set_ylim(0, 1)
     fig.tight_layout()
@@ -105,8 +103,9 @@ def main() -> None:
     means = {n: episode_means(d) for n, d in runs.items()}
     episodes = sorted(set.intersection(*(set(m) for m in means.values())))
     summaries = {n: pooled_summary(d, episodes) for n, d in runs.items()}
+    srs = {n: seed_srs(d, episodes) for n, d in runs.items()}
     rows = [[n, f"{s['SR']:.3f} ± {s['SR_ci']:.3f}", f"{s['SPL']:.3f} ± {s['SPL_ci']:.3f}",
-             " ".join(f"{sr:.2f}" for sr in seed_srs(runs[n], episodes))]
+             " ".join(f"{sr:.2f}" for sr in srs[n])]
             + ["-" if m == n else "{} / {} ({})".format(*compare(means[n], means[m]))
                for m in runs]
             for n, s in summaries.items()]
@@ -117,8 +116,7 @@ def main() -> None:
     print(write_report(stem.with_suffix(".txt"), title,
                        ["policy", "SR", "SPL", "SR at each seed"]
                        + [f"won / lost vs {m} (p)" for m in runs], rows))
-    seed_picture(stem.with_suffix(".png"), runs, episodes,
-                 {n: s["SR"] for n, s in summaries.items()})
+    seed_picture(stem.with_suffix(".png"), srs, {n: s["SR"] for n, s in summaries.items()})
     print(f"wrote {stem.with_suffix('.png')}")
 
 
