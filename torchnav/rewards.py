@@ -12,17 +12,6 @@ the transform holds no state: put it on top of ``MacroStep`` and it rewards one
 high-level step at a time (``macro_steps`` counts its low-level steps). Progress reads
 the privileged ``distance_to_goal``; where either end is not finite (an unreachable
 cell), it counts 0.
-
->>> import torch
->>> from tensordict import TensorDict
->>> r = ObjectNavReward("type1")
->>> cur = TensorDict({"explored_area": torch.tensor([10.0]),
-...                   "distance_to_goal": torch.tensor([5.0])}, [1])
->>> nxt = TensorDict({"explored_area": torch.tensor([20.0]),
-...                   "distance_to_goal": torch.tensor([3.0]),
-...                   "success": torch.tensor([False]), "macro_steps": torch.tensor([25])}, [1])
->>> round(r.reward(cur, nxt).item(), 3)  # 0.02 * 10 m^2 + 0.1 * 2 m
-0.4
 """
 
 from __future__ import annotations
@@ -38,7 +27,29 @@ REWARD_TYPES = ("type1", "type2")
 
 
 class ObjectNavReward(Transform):
-    """Write ``reward`` (B, 1) of reward design ``kind``; see the module doc."""
+    """Write ``reward`` (B, 1) of reward design ``kind``; see the module doc.
+
+    Args:
+        kind: the reward design, ``"type1"`` or ``"type2"``.
+        exploration: ``a1``, reward per m^2 of explored-area gain (both types).
+        progress: ``a2``, reward per metre of geodesic progress (type 1).
+        success: ``a3``, bonus of a successful step (type 2).
+        step_penalty: ``a4``, penalty per low-level step (type 2).
+
+    Examples:
+        >>> from tensordict import TensorDict
+        >>> r = ObjectNavReward("type1")
+        >>> cur = TensorDict({"explored_area": torch.tensor([10.0]),
+        ...                   "distance_to_goal": torch.tensor([5.0])}, [1])
+        >>> nxt = TensorDict({"explored_area": torch.tensor([20.0]),
+        ...                   "distance_to_goal": torch.tensor([3.0]),
+        ...                   "success": torch.tensor([False]),
+        ...                   "macro_steps": torch.tensor([25])}, [1])
+        >>> round(r.reward(cur, nxt).item(), 3)  # 0.02 * 10 m^2 + 0.1 * 2 m
+        0.4
+        >>> round(ObjectNavReward("type2").reward(cur, nxt).item(), 3)  # 0.2 - 0.001 * 25
+        0.175
+    """
 
     def __init__(self, kind: str = "type1", exploration: float = 0.02, progress: float = 0.1,
                  success: float = 2.5, step_penalty: float = 0.001):

@@ -25,7 +25,17 @@ FAILURE_MODES = ("success", "wrong_object", "wrong_floor", "stuck", "goal_never_
 def failure_mode(success: bool, stopped: bool, wrong_floor: bool, goal_seen: bool | None,
                  path_length: torch.Tensor, stuck_steps: int = 100,
                  stuck_distance: float = 0.5) -> str:
-    """Return the episode's mode, one of :data:`FAILURE_MODES`."""
+    """Return the episode's mode, one of :data:`FAILURE_MODES`.
+
+    Args:
+        success: the episode succeeded.
+        stopped: the agent called stop.
+        wrong_floor: the episode ended on another storey than the goal's.
+        goal_seen: the goal category reached the map; None without a map.
+        path_length: (T+1,) cumulative path length after each step, metres.
+        stuck_steps: steps at the end over which a stuck episode barely moves.
+        stuck_distance: metres moved over those steps below which it is stuck.
+    """
     if success:
         return "success"
     if stopped:

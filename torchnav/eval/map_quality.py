@@ -65,7 +65,16 @@ def true_obstacles(house: House, storey: int, origin: tuple[float, float],
 def category_distance(house: House, storey: int, category: int, origin, shape,
                       res: float) -> np.ndarray:
     """Return (Gy, Gx) metres from each cell centre to the nearest cell covered by an
-    instance of ``category`` on ``storey`` (inf if there is none)."""
+    instance of ``category`` on ``storey`` (inf if there is none).
+
+    Args:
+        house: the house.
+        storey: the storey whose instances count.
+        category: the ``torchnav.categories`` id.
+        origin: world (x, y) of the grid's corner, metres.
+        shape: (Gy, Gx) of the grid.
+        res: cell size, metres (cell (r, c) has centre origin + (c+.5, r+.5) res).
+    """
     p = house.primitives
     ids = {o.instance_id for o in house.objects if o.storey == storey and o.semantic == category}
     ks = np.flatnonzero(np.isin(p.instance, list(ids)))

@@ -4,13 +4,6 @@ A run directory holds ``config.json`` (the run's configuration) and ``episodes.j
 Each finished episode is appended as one line and flushed to disk, so a killed run
 loses at most the episodes in flight; a torn last line is dropped on reopening.
 Reopening with another configuration is refused, naming the fields that differ.
-
->>> import tempfile
->>> d = tempfile.mkdtemp()
->>> store = ResultsStore(d, {"policy": "frontier"})
->>> store.append({"episode_index": 3, "success": 1.0})
->>> sorted(ResultsStore(d, {"policy": "frontier"}).done)
-[3]
 """
 
 from __future__ import annotations
@@ -55,7 +48,25 @@ def stored_records(text: str) -> tuple[dict[int, dict], int]:
 
 
 class ResultsStore:
-    """Append-only per-episode records of one evaluation run; see the module doc."""
+    """Append-only per-episode records of one evaluation run; see the module doc.
+
+    Args:
+        directory: the run directory (created if missing).
+        config: the run's configuration (JSON-serialisable); written on the first open,
+            and it must equal the stored one on a later open.
+
+    Examples:
+        >>> import tempfile
+        >>> d = tempfile.mkdtemp()
+        >>> store = ResultsStore(d, {"policy": "frontier"})
+        >>> store.append({"episode_index": 3, "success": 1.0})
+        >>> sorted(ResultsStore(d, {"policy": "frontier"}).done)
+        [3]
+        >>> ResultsStore(d, {"policy": "random"})  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        ValueError: resume: ... (policy: 'frontier' in the stored run, 'random' now); use ...
+    """
 
     def __init__(self, directory: str | Path, config: dict):
         self.dir = Path(directory)

@@ -16,20 +16,6 @@ Modes: ``practice`` (episodes sampled on the practice split, default ``train``) 
 :class:`ParticipantStore` with their metrics; practice answers show the outcome,
 evaluation answers do not. Requests are served one at a time (a lock), so threads of
 the HTTP server never step an env concurrently.
-
->>> import tempfile
->>> from torchnav.human.protocol import Protocol
->>> app = HumanBaselineApp(tempfile.mkdtemp(), Protocol(split="val_mini", episodes=(4, 7)))
->>> obs = app.episode({"participant": "ann", "mode": "evaluation"})
->>> obs["episode"], obs["step"], obs["progress"]
-('e4', 0, [0, 2])
->>> app.step({"participant": "ann", "mode": "evaluation", "episode": "e4", "step": 0,
-...           "action": 0})["done"]
-True
->>> app.episode({"participant": "ann", "mode": "evaluation", "episode": "e4"})
-Traceback (most recent call last):
-...
-torchnav.human.app.HttpError: 409: episode e4 was already played by ann
 """
 
 from __future__ import annotations
@@ -51,7 +37,17 @@ __all__ = ["HttpError", "HumanBaselineApp"]
 
 
 class HttpError(Exception):
-    """A refused request: HTTP status and a message for the client."""
+    """A refused request: HTTP status and a message for the client.
+
+    Args:
+        status: the HTTP status code (400 bad request, 404 unknown episode, 409 refused).
+        message: the explanation sent to the client.
+
+    Examples:
+        >>> e = HttpError(404, "unknown evaluation episode 'e99'")
+        >>> e.status, str(e)
+        (404, "404: unknown evaluation episode 'e99'")
+    """
 
     def __init__(self, status: int, message: str):
         super().__init__(f"{status}: {message}")
@@ -68,7 +64,29 @@ def _field(body: dict, name: str, kind: type, required: bool = True):
 
 
 class HumanBaselineApp:
-    """Protocol state of all participants (see the module doc)."""
+    """Protocol state of all participants (see the module doc).
+
+    Args:
+        root: the study's directory (protocol file and participant records); a protocol
+            saved there earlier must equal ``protocol``.
+        protocol: the study's fixed conditions.
+        store: scene cache shared by all episodes; default: a fresh :class:`SceneStore`.
+
+    Examples:
+        >>> import tempfile
+        >>> from torchnav.human.protocol import Protocol
+        >>> app = HumanBaselineApp(tempfile.mkdtemp(), Protocol(split="val_mini", episodes=(4, 7)))
+        >>> obs = app.episode({"participant": "ann", "mode": "evaluation"})
+        >>> obs["episode"], obs["step"], obs["progress"]
+        ('e4', 0, [0, 2])
+        >>> app.step({"participant": "ann", "mode": "evaluation", "episode": "e4", "step": 0,
+        ...           "action": 0})["done"]
+        True
+        >>> app.episode({"participant": "ann", "mode": "evaluation", "episode": "e4"})
+        Traceback (most recent call last):
+        ...
+        torchnav.human.app.HttpError: 409: episode e4 was already played by ann
+    """
 
     def __init__(self, root: str | Path, protocol: Protocol, store: SceneStore | None = None):
         self.root = Path(root).resolve()

@@ -7,15 +7,6 @@ nothing else. Every step appends to the trajectory (action, geodesic distance to
 success region, path length, pose, collision, time); :meth:`HumanEpisode.record` is the
 finished episode's JSON record and :meth:`HumanEpisode.episode_record` the
 :class:`EpisodeRecord` the agents' metric code scores.
-
->>> from torchnav.sim.episodes import load_split
->>> from torchnav.sim.env import FORWARD, STOP
->>> game = HumanEpisode(load_split("val_mini").episodes[0], index=0, key="e0")
->>> obs = game.observation()
->>> obs["goal"], obs["step"], obs["width"], obs["rgb"][:22]
-('toilet', 0, 160, 'data:image/png;base64,')
->>> game.step(FORWARD); game.step(STOP); game.done, len(game.actions)
-(True, 2)
 """
 
 from __future__ import annotations
@@ -66,6 +57,16 @@ class HumanEpisode:
         camera: the agent's camera (resolution, HFOV, depth range).
         max_steps: the agents' step limit; the episode ends there.
         split: split name, kept in the record.
+
+    Examples:
+        >>> from torchnav.sim.episodes import load_split
+        >>> from torchnav.sim.env import FORWARD, STOP
+        >>> game = HumanEpisode(load_split("val_mini").episodes[0], index=0, key="e0")
+        >>> obs = game.observation()
+        >>> obs["goal"], obs["step"], obs["width"], obs["rgb"][:22]
+        ('toilet', 0, 160, 'data:image/png;base64,')
+        >>> game.step(FORWARD); game.step(STOP); game.done, len(game.actions)
+        (True, 2)
     """
 
     def __init__(self, episode: Episode, index: int, key: str, store: SceneStore | None = None,

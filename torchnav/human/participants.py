@@ -7,11 +7,6 @@ written to a temporary name in the same folder, flushed and renamed over the tar
 so a crash never leaves a torn record. Participant ids and episode keys are checked
 against a strict pattern and every path is verified to lie inside ``root``.
 
->>> import tempfile
->>> store = ParticipantStore(tempfile.mkdtemp(), "evaluation", "alice")
->>> store.write_record("e3", {"steps": 4})
->>> store.played(), store.record("e3")
-({'e3'}, {'steps': 4})
 >>> sanitize_participant_id("../etc")  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
@@ -65,7 +60,22 @@ def atomic_write_json(path: Path, data: object) -> None:
 
 
 class ParticipantStore:
-    """Finished-episode records and the active episode of one participant in one mode."""
+    """Finished-episode records and the active episode of one participant in one mode.
+
+    Args:
+        root: the results folder.
+        mode: ``"practice"`` or ``"evaluation"``.
+        participant: the participant's id (checked by :func:`sanitize_participant_id`).
+
+    Examples:
+        >>> import tempfile
+        >>> store = ParticipantStore(tempfile.mkdtemp(), "evaluation", "alice")
+        >>> store.write_record("e3", {"steps": 4})
+        >>> store.played(), store.record("e3")
+        ({'e3'}, {'steps': 4})
+        >>> store.write_active("e5", [1, 1, 2]); store.active()
+        {'key': 'e5', 'actions': [1, 1, 2]}
+    """
 
     def __init__(self, root: str | Path, mode: str, participant: str):
         if mode not in MODES:

@@ -5,16 +5,6 @@ practice source, the camera resolution and the step limit. It is written to
 ``<results>/protocol.json`` on the first start; a later start with different
 conditions is refused (as the agents' results store refuses another config), so all
 participants of a study play the same episodes under the same conditions.
-
->>> import tempfile
->>> root = tempfile.mkdtemp()
->>> p = Protocol(split="val_mini", episodes=(3, 1, 2))
->>> p.save_or_check(root) == p
-True
->>> Protocol(split="val_mini", episodes=(3, 1)).save_or_check(root)  # doctest: +ELLIPSIS
-Traceback (most recent call last):
-...
-ValueError: protocol: ... (episodes: [3, 1, 2] stored, [3, 1] now); use another results folder
 """
 
 from __future__ import annotations
@@ -42,7 +32,31 @@ def play_order(indices: list[int], seed: int = 0) -> tuple[int, ...]:
 
 @dataclass(frozen=True)
 class Protocol:
-    """Conditions shared by every participant (see the module doc)."""
+    """Conditions shared by every participant (see the module doc).
+
+    Args:
+        split: the evaluation split.
+        episodes: indices into ``split`` of the evaluation subset, in play order
+            (non-empty, no repeats).
+        practice_split: split the practice episodes are sampled from.
+        practice_episodes: number of practice episodes (>= 0).
+        practice_seed: seed of the practice sampling (the same episodes for everyone).
+        width: camera image width in pixels.
+        height: camera image height in pixels.
+        max_steps: the step limit of every episode (>= 1).
+        reference: how the subset was chosen (free-form, stored with the protocol).
+
+    Examples:
+        >>> import tempfile
+        >>> root = tempfile.mkdtemp()
+        >>> p = Protocol(split="val_mini", episodes=(3, 1, 2))
+        >>> p.save_or_check(root) == p
+        True
+        >>> Protocol(split="val_mini", episodes=(3, 1)).save_or_check(root)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        ValueError: protocol: ... (episodes: [3, 1, 2] stored, [3, 1] now); use another ...
+    """
 
     split: str = "val"
     episodes: tuple[int, ...] = ()  # split indices, in play order

@@ -4,14 +4,6 @@ Policies name their goal as a (row, col) fraction in [0, 1]^2 of the local map
 (``goal``, SemExp's convention); the map window moves, so the inner loop holds the goal
 in world coordinates (``goal_world``). Put it after ``MacroStep`` so it runs once per
 high-level step.
-
->>> import torch
->>> from tensordict import TensorDict
->>> t = GoalToWorld(map_size=4, resolution=0.5)
->>> td = TensorDict({"goal": torch.tensor([[0.5, 0.25]]),
-...                  "local_map_origin": torch.tensor([[10.0, 20.0]])}, [1])
->>> t.inv(td)["goal_world"].tolist()  # x from the column (1), y from the row (2)
-[[10.75, 21.25]]
 """
 
 from __future__ import annotations
@@ -32,7 +24,20 @@ def goal_world(goal: torch.Tensor, origin: torch.Tensor, map_size: int, resoluti
 
 
 class GoalToWorld(Transform):
-    """Inverse transform ``goal`` -> ``goal_world``; see the module doc."""
+    """Inverse transform ``goal`` -> ``goal_world``; see the module doc.
+
+    Args:
+        map_size: side of the local map, cells.
+        resolution: metres per local-map cell.
+
+    Examples:
+        >>> from tensordict import TensorDict
+        >>> t = GoalToWorld(map_size=4, resolution=0.5)
+        >>> td = TensorDict({"goal": torch.tensor([[0.5, 0.25]]),
+        ...                  "local_map_origin": torch.tensor([[10.0, 20.0]])}, [1])
+        >>> t.inv(td)["goal_world"].tolist()  # x from the column (1), y from the row (2)
+        [[10.75, 21.25]]
+    """
 
     def __init__(self, map_size: int = 240, resolution: float = 0.05):
         super().__init__(in_keys_inv=[keys.GOAL], out_keys_inv=[keys.GOAL_WORLD])

@@ -16,19 +16,6 @@ window and origin, collision maps, goal collectors, trap counters) would keep tw
 diverging copies of its state. ``ClosedLoopMultiAction`` also runs its controller on
 the sub-batch of live envs, misaligning per-env buffers. Wrapping the low-level env
 steps the original transforms.
-
->>> from torchrl.envs import TransformedEnv, Compose
->>> from torchnav.sim.env import ObjectNavEnv
->>> from torchnav.sim.render_rgbd import RenderRGBD
->>> from torchnav.perception.semantic_map import SemanticMap
->>> from torchnav.nav.local_planner import LocalPlanner
->>> low = TransformedEnv(ObjectNavEnv("val_mini", num_envs=2), Compose(
-...     RenderRGBD(), SemanticMap(semantic_key="semantic_gt"), LocalPlanner()))
->>> env = MacroStep(low, steps=5)
->>> td = env.reset()
->>> td = env.step(td.set("goal_world", td["pose"][:, :2] + 3.0))
->>> td["next", "macro_steps"].tolist(), td["next", "episode_steps"].tolist()
-([5, 5], [5, 5])
 """
 
 from __future__ import annotations
@@ -42,7 +29,28 @@ from torchnav import keys
 
 
 class MacroStep(EnvBase):
-    """Repeat the wrapped env's step up to ``steps`` times per step; see the module doc."""
+    """Repeat the wrapped env's step up to ``steps`` times per step; see the module doc.
+
+    Args:
+        env: the low-level env; it must write ``episode_steps`` (``macro_steps`` is
+            the difference over one step).
+        steps: low-level steps per high-level step (a positive int).
+        reward_key: the reward entry summed over the executed low-level steps.
+
+    Examples:
+        >>> from torchrl.envs import TransformedEnv, Compose
+        >>> from torchnav.sim.env import ObjectNavEnv
+        >>> from torchnav.sim.render_rgbd import RenderRGBD
+        >>> from torchnav.perception.semantic_map import SemanticMap
+        >>> from torchnav.nav.local_planner import LocalPlanner
+        >>> low = TransformedEnv(ObjectNavEnv("val_mini", num_envs=2), Compose(
+        ...     RenderRGBD(), SemanticMap(semantic_key="semantic_gt"), LocalPlanner()))
+        >>> env = MacroStep(low, steps=5)
+        >>> td = env.reset()
+        >>> td = env.step(td.set("goal_world", td["pose"][:, :2] + 3.0))
+        >>> td["next", "macro_steps"].tolist(), td["next", "episode_steps"].tolist()
+        ([5, 5], [5, 5])
+    """
 
     def __init__(self, env: EnvBase, steps: int = 25, reward_key: str = "reward"):
         if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:

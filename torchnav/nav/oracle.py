@@ -2,12 +2,6 @@
 
 It reads the env's privileged distance field, so it is a check of the benchmark (every
 episode solvable, metrics agreeing with geometry), not a navigation method.
-
->>> from torchnav.sim.env import ObjectNavEnv
->>> env = ObjectNavEnv("val_mini", num_envs=2)
->>> td = GeodesicOracle(env)(env.reset())
->>> td["action"].shape
-torch.Size([2])
 """
 
 from __future__ import annotations
@@ -21,11 +15,22 @@ from torchnav.sim.env import FORWARD, LEFT, RIGHT, STOP, ObjectNavEnv
 
 
 class GeodesicOracle(TensorDictModuleBase):
-    """Greedy shortest-path follower over the 12 reachable headings (batched).
+    """Greedy shortest-path follower over the reachable headings (batched).
 
-    For each heading it scores the field one forward step ahead (inf if blocked); it
-    moves forward when the current heading scores best, otherwise turns toward the
-    best heading, and calls stop once the agent stands in the success region.
+    For each heading (12 with 30 degree turns) it scores the field one forward step
+    ahead (inf if blocked); it moves forward when the current heading scores best,
+    otherwise turns toward the best heading, and calls stop once the agent stands in the
+    success region.
+
+    Args:
+        env: the env whose true pose, grids and goal distance field it reads (the
+            ``tensordict`` it is called on only receives ``action``).
+
+    Examples:
+        >>> env = ObjectNavEnv("val_mini", num_envs=2)
+        >>> td = GeodesicOracle(env)(env.reset())
+        >>> td["action"].shape
+        torch.Size([2])
     """
 
     in_keys = [keys.POSE]

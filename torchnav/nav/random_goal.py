@@ -1,12 +1,4 @@
-"""``RandomGoal``: a uniformly random long-term goal every high-level step (baseline).
-
->>> import torch
->>> from tensordict import TensorDict
->>> td = TensorDict({"episode_index": torch.tensor([0, 1]),
-...                  "episode_steps": torch.tensor([0, 0])}, [2])
->>> RandomGoal(seed=0)(td)["goal"].shape
-torch.Size([2, 2])
-"""
+"""``RandomGoal``: a uniformly random long-term goal every high-level step (baseline)."""
 
 from __future__ import annotations
 
@@ -18,7 +10,20 @@ from torchnav.nav.hashed_uniform import hashed_uniform
 
 
 class RandomGoal(TensorDictModuleBase):
-    """Goal uniform in [0, 1]^2 of the local map, seeded per (episode, step)."""
+    """Goal uniform in [0, 1]^2 of the local map, seeded per (episode, step).
+
+    Args:
+        seed: seed of the goals; the same (seed, episode, step) gives the same goal.
+
+    Examples:
+        >>> import torch
+        >>> from tensordict import TensorDict
+        >>> td = TensorDict({"episode_index": torch.tensor([0, 1]),
+        ...                  "episode_steps": torch.tensor([0, 0])}, [2])
+        >>> goal = RandomGoal(seed=0)(td)["goal"]
+        >>> goal.shape, torch.equal(goal, RandomGoal(seed=0)(td.clone())["goal"])
+        (torch.Size([2, 2]), True)
+    """
 
     def __init__(self, seed: int = 0):
         super().__init__()

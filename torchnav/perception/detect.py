@@ -5,14 +5,6 @@ The backend is chosen by name (``"gt"``, ``"noisy"``, ``"learned"``, ``"maskrcnn
 :class:`~torchnav.perception.detector.Detector` instance. Backends live in their own
 modules and are imported only when asked for, so a new one is one line in
 :data:`BACKENDS`.
-
->>> from torchrl.envs import TransformedEnv, Compose
->>> from torchnav.sim.env import ObjectNavEnv
->>> from torchnav.sim.render_rgbd import RenderRGBD
->>> env = TransformedEnv(ObjectNavEnv("val_mini", num_envs=2),
-...                      Compose(RenderRGBD(), Detect("noisy", seed=1)))
->>> env.reset()["semantic"].shape
-torch.Size([2, 120, 160])
 """
 
 from __future__ import annotations
@@ -47,7 +39,23 @@ def make_detector(backend: str, **options) -> Detector:
 
 
 class Detect(Transform):
-    """Run a detector backend on every reset and step; write ``semantic`` (B, H, W)."""
+    """Run a detector backend on every reset and step; write ``semantic`` (B, H, W).
+
+    Args:
+        backend: a name in :data:`BACKENDS` or a :class:`Detector` instance; its
+            ``in_keys`` are the transform's.
+        out_key: the entry written, (B, H, W) int64 category ids.
+        **options: constructor options of a named backend (none for an instance).
+
+    Examples:
+        >>> from torchrl.envs import TransformedEnv, Compose
+        >>> from torchnav.sim.env import ObjectNavEnv
+        >>> from torchnav.sim.render_rgbd import RenderRGBD
+        >>> env = TransformedEnv(ObjectNavEnv("val_mini", num_envs=2),
+        ...                      Compose(RenderRGBD(), Detect("noisy", seed=1)))
+        >>> env.reset()["semantic"].shape
+        torch.Size([2, 120, 160])
+    """
 
     def __init__(self, backend: str | Detector = "gt", out_key: str = keys.SEMANTIC,
                  **options):

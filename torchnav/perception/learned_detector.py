@@ -14,13 +14,6 @@ A checkpoint (written by ``recipes/train_detector.py``) is a dict with ``"model"
 architecture and the categories and raises ``ValueError`` naming the field that
 differs. Frames of another size are resized to ``input_size`` and the prediction
 back, so the network sees objects at the scale it was trained on.
-
->>> import torch, tempfile, os
->>> net = build_network()
->>> path = os.path.join(tempfile.mkdtemp(), "det.pt")
->>> save_checkpoint(path, net, make_manifest("lraspp_mobilenet_v3_large", (120, 160), "A"))
->>> LearnedDetector(path)(torch.zeros(1, 60, 80, 3, dtype=torch.uint8)).shape
-torch.Size([1, 60, 80])
 """
 
 from __future__ import annotations
@@ -89,7 +82,22 @@ def normalise(rgb: torch.Tensor) -> torch.Tensor:
 
 
 class LearnedDetector(Detector):
-    """Segmentation network from a checkpoint: rgb -> per-pixel argmax of 17 labels."""
+    """Segmentation network from a checkpoint: rgb -> per-pixel argmax of 17 labels.
+
+    Args:
+        checkpoint: path of a checkpoint written by :func:`save_checkpoint` (see the
+            module doc); its manifest must name ``architecture`` and :data:`LABELS`.
+        architecture: one of :data:`ARCHITECTURES`.
+        device: device the network is loaded onto (inputs must be on it).
+
+    Examples:
+        >>> import tempfile, os
+        >>> net = build_network()
+        >>> path = os.path.join(tempfile.mkdtemp(), "det.pt")
+        >>> save_checkpoint(path, net, make_manifest("lraspp_mobilenet_v3_large", (120, 160), "A"))
+        >>> LearnedDetector(path)(torch.zeros(1, 60, 80, 3, dtype=torch.uint8)).shape
+        torch.Size([1, 60, 80])
+    """
 
     in_keys = (keys.RGB,)
 

@@ -42,7 +42,32 @@ import torch.nn.functional as F
 
 @dataclass(frozen=True)
 class MapAugment:
-    """Which augmentation pieces run, and their parameters (see the module doc)."""
+    """Which augmentation pieces run, and their parameters (see the module doc).
+
+    Args:
+        tall_obstacles: raise the obstacle band's top to ``agent_height + top_margin``.
+        agent_height: the agent's height, metres.
+        top_margin: headroom above ``agent_height``, metres (>= 0).
+        clear_free: clear cells where the frame sees at least ``free_points`` floor
+            points.
+        free_points: floor points that clear a cell (>= 1).
+        stairs: keep a stair map of stepped floor near the agent.
+        stair_step: height difference, metres, from which a floor counts as stepped
+            (> 0).
+        stair_radius: horizontal metres from the agent within which points feed the
+            stair map (> 0).
+        remove_blobs: drop small obstacle components from the written ``local_map``.
+        min_blob_cells: components of fewer cells are dropped (>= 1).
+        fill_holes: close holes in the written map's explored channel.
+        hole_kernel: side of the closing's square kernel, cells (odd, >= 1).
+
+    Examples:
+        >>> MapAugment().band_top(0.88), MapAugment(tall_obstacles=False).band_top(0.88)
+        (1.38, 0.88)
+        >>> off = MapAugment.off()
+        >>> off.stairs, off.remove_blobs, off.min_blob_cells
+        (False, False, 6)
+    """
 
     tall_obstacles: bool = True
     agent_height: float = 0.88

@@ -87,6 +87,15 @@ def detections_to_semantic(outputs: list[dict[str, torch.Tensor]], label_map: to
 
     Per pixel, the highest-scoring kept detection (score >= ``score_threshold``, label
     mapped, mask > ``mask_threshold``) gives the id; ``BACKGROUND`` elsewhere.
+
+    Args:
+        outputs: one dict per frame with ``scores`` (N,), ``labels`` (N,) and ``masks``
+            (N, 1, H, W) soft masks, as torchvision's detection models return.
+        label_map: (L,) torchnav id of every model label (``BACKGROUND``: dropped).
+        score_threshold: detections scoring below it are dropped.
+        height: frame height H, pixels.
+        width: frame width W, pixels.
+        mask_threshold: a mask covers the pixels where it exceeds this value.
     """
     sem = torch.full((len(outputs), height, width), BACKGROUND, dtype=torch.long,
                      device=label_map.device)
@@ -103,7 +112,25 @@ def detections_to_semantic(outputs: list[dict[str, torch.Tensor]], label_map: to
 
 
 class MaskRCNNDetector(Detector):
-    """Mask R-CNN R50-FPN from a user checkpoint; see the module doc for the mapping."""
+    """Mask R-CNN R50-FPN from a user checkpoint; see the module doc for the mapping.
+
+    Args:
+        checkpoint: path of a COCO (91 labels) or torchnav fine-tuned (16 labels) Mask
+            R-CNN R50-FPN state dict, bare or under ``"model"`` (required).
+        score_threshold: detections scoring below it are dropped, in [0, 1].
+        min_size: the model resizes frames so their short side is ``min_size`` pixels.
+        max_size: ... and their long side at most ``max_size`` pixels.
+        device: device the model is loaded onto (inputs must be on it).
+
+    Examples:
+        >>> import os, tempfile
+        >>> path = os.path.join(tempfile.mkdtemp(), "maskrcnn.pt")
+        >>> torch.save({"roi_heads.box_predictor.cls_score.weight": torch.zeros(5, 1024)}, path)
+        >>> MaskRCNNDetector(path)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        ValueError: checkpoint='...maskrcnn.pt': num_classes=5; expected 91 (COCO) or 16 ...
+    """
 
     in_keys = (keys.RGB,)
 

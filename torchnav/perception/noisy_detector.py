@@ -18,14 +18,6 @@ drawn from one seeded generator, in this order:
 Besides, with probability ``blob_rate`` per frame a disc of background pixels (walls,
 floor; radius ``blob_radius`` times the image width) is labelled a random goal
 category. All rates 0 give the ground truth back.
-
->>> import torch
->>> sem = torch.full((1, 4, 4), 16); sem[0, :2, :2] = 3  # a bed
->>> inst = torch.zeros(1, 4, 4, dtype=torch.long); inst[0, :2, :2] = 7
->>> det = NoisyDetector(NoiseModel(miss_rate=0.0, miss_per_metre=0.0, miss_small=0.0,
-...     confusion=(("bed", "couch", 1.0),), false_positive_rate=0.0, blob_rate=0.0))
->>> det(sem, inst, torch.full((1, 4, 4, 1), 2.0))[0, 0, 0].item()  # bed seen as couch
-1
 """
 
 from __future__ import annotations
@@ -56,7 +48,31 @@ DEFAULT_CONFUSION: tuple[tuple[str, str, float], ...] = (
 
 @dataclass(frozen=True)
 class NoiseModel:
-    """Error rates of :class:`NoisyDetector` (probabilities per instance and frame)."""
+    """Error rates of :class:`NoisyDetector` (probabilities per instance and frame).
+
+    Args:
+        miss_rate: base miss probability of an instance of the 15 categories.
+        category_miss_rate: (category name, rate) pairs overriding ``miss_rate``.
+        miss_per_metre: added miss probability per metre of mean depth beyond
+            ``near_distance``.
+        near_distance: mean depth, metres, up to which distance adds no misses.
+        small_fraction: image share below which an instance counts as small (> 0).
+        miss_small: added miss probability of a vanishing instance, falling linearly to 0
+            at ``small_fraction`` of the image.
+        confusion: (true name, detected name, rate) rows; the rates out of a category
+            sum to at most 1.
+        false_positive_rate: probability that an instance outside the goal categories is
+            labelled a random goal category.
+        blob_rate: probability per frame of a false-positive disc on background pixels.
+        blob_radius: the disc's radius as a fraction of the image width (>= 0).
+
+    Examples:
+        >>> from torchnav.categories import category_id
+        >>> m = NoiseModel(category_miss_rate=(("cup", 0.5),))
+        >>> bed, couch, cup = category_id("bed"), category_id("couch"), category_id("cup")
+        >>> round(float(m.confusion_matrix()[bed, couch]), 2), float(m.base_miss()[cup])
+        (0.15, 0.5)
+    """
 
     miss_rate: float = 0.1
     category_miss_rate: tuple[tuple[str, float], ...] = ()  # (category, rate) overrides
@@ -103,7 +119,20 @@ class NoiseModel:
 
 
 class NoisyDetector(Detector):
-    """Simulated detector: see the module doc for the error model; seeded and batched."""
+    """Simulated detector: see the module doc for the error model; seeded and batched.
+
+    Args:
+        noise: the error rates.
+        seed: seed of the generator that draws every fate (one stream per device).
+
+    Examples:
+        >>> sem = torch.full((1, 4, 4), 16); sem[0, :2, :2] = 3  # a bed
+        >>> inst = torch.zeros(1, 4, 4, dtype=torch.long); inst[0, :2, :2] = 7
+        >>> det = NoisyDetector(NoiseModel(miss_rate=0.0, miss_per_metre=0.0, miss_small=0.0,
+        ...     confusion=(("bed", "couch", 1.0),), false_positive_rate=0.0, blob_rate=0.0))
+        >>> det(sem, inst, torch.full((1, 4, 4, 1), 2.0))[0, 0, 0].item()  # bed seen as couch
+        1
+    """
 
     in_keys = (keys.SEMANTIC_GT, keys.INSTANCE_GT, keys.DEPTH)
 

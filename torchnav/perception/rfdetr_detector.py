@@ -44,7 +44,25 @@ def rfdetr_category_ids(names: Sequence[str]) -> torch.Tensor:
 
 
 class RFDETRDetector(Detector):
-    """RF-DETR-Seg from a user checkpoint (or untrained); see the module doc."""
+    """RF-DETR-Seg from a user checkpoint (or untrained); see the module doc.
+
+    Args:
+        checkpoint: path of an RF-DETR-Seg checkpoint file (COCO or fine-tuned); None
+            only with ``untrained=True``.
+        model_size: one of :data:`MODEL_SIZES` (``"nano"`` ... ``"2xlarge"``).
+        score_threshold: detections scoring below it are dropped, in [0, 1].
+        untrained: build the model without weights (tests); needs ``checkpoint=None``.
+        device: device the model runs on.
+
+    Examples:
+        >>> import importlib.util, pytest
+        >>> if importlib.util.find_spec("rfdetr") is None:
+        ...     pytest.skip("needs pip install torchnav[rfdetr]")
+        >>> RFDETRDetector("missing.pt")
+        Traceback (most recent call last):
+        ...
+        FileNotFoundError: checkpoint='missing.pt' is not a file
+    """
 
     in_keys = (keys.RGB,)
 

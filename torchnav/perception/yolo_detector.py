@@ -46,7 +46,24 @@ def yolo_label_map(names: dict[int, str]) -> torch.Tensor:
 
 
 class YoloDetector(Detector):
-    """YOLO segmentation from a user checkpoint or model yaml; see the module doc."""
+    """YOLO segmentation from a user checkpoint or model yaml; see the module doc.
+
+    Args:
+        checkpoint: what ``ultralytics.YOLO`` loads: a ``*-seg`` ``.pt`` file or model
+            yaml (required).
+        score_threshold: NMS confidence threshold, and the painting threshold, in [0, 1].
+        iou_threshold: NMS IoU threshold, in [0, 1].
+        max_detections: detections kept per frame after NMS.
+
+    Examples:
+        >>> import importlib.util, pytest
+        >>> if importlib.util.find_spec("ultralytics") is None:
+        ...     pytest.skip("needs pip install torchnav[yolo]")
+        >>> YoloDetector("yolo11n-seg.yaml", score_threshold=1.5)
+        Traceback (most recent call last):
+        ...
+        ValueError: score_threshold=1.5 must lie in [0, 1]
+    """
 
     in_keys = (keys.RGB,)
 

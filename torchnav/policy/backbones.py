@@ -60,7 +60,19 @@ def _vit(in_channels: int, image_size: int, patches_per_side: int, layers: int, 
 def backbone(name: str, in_channels: int, image_size: int, patches_per_side: int = 4,
              vit_layers: int = 12, vit_heads: int = 12, vit_width: int = 768,
              vit_mlp: int = 3072) -> tuple[nn.Module, int]:
-    """Return (module, feature width) of backbone ``name`` (one of :data:`NETWORKS`)."""
+    """Return (module, feature width) of backbone ``name`` (one of :data:`NETWORKS`).
+
+    Args:
+        name: ``"resnet18"``, ``"vit"`` or ``"semexp"``.
+        in_channels: channels of the input map.
+        image_size: side of the (square) input map, pixels.
+        patches_per_side: ViT only: the map is cut into ``patches_per_side`` ^ 2 patches
+            (must divide ``image_size``).
+        vit_layers: ViT only: transformer layers.
+        vit_heads: ViT only: attention heads.
+        vit_width: ViT only: token width (the feature width).
+        vit_mlp: ViT only: hidden width of the MLP blocks.
+    """
     if name not in NETWORKS:
         raise ValueError(f"network={name!r} is unknown; allowed: {list(NETWORKS)}")
     if name == "resnet18":

@@ -2,13 +2,6 @@
 
 ``log_prob`` clamps its argument ``eps`` inside (0, 1) (a float32 sample can land on
 an end), and the deterministic sample is the mean.
-
->>> import torch
->>> d = IndependentBeta(torch.ones(2, 2), torch.ones(2, 2))  # uniform on the square
->>> d.log_prob(torch.tensor([[0.5, 0.5], [0.0, 1.0]])).tolist()
-[0.0, 0.0]
->>> d.deterministic_sample.tolist()
-[[0.5, 0.5], [0.5, 0.5]]
 """
 
 from __future__ import annotations
@@ -18,7 +11,20 @@ from torch import distributions as D
 
 
 class IndependentBeta(D.Independent):
-    """Product of Betas over the last dim; see the module doc."""
+    """Product of Betas over the last dim; see the module doc.
+
+    Args:
+        concentration1: (..., D) first concentrations (alpha, > 0).
+        concentration0: (..., D) second concentrations (beta, > 0).
+        eps: ``log_prob`` clamps its argument to [eps, 1 - eps].
+
+    Examples:
+        >>> d = IndependentBeta(torch.ones(2, 2), torch.ones(2, 2))  # uniform on the square
+        >>> d.log_prob(torch.tensor([[0.5, 0.5], [0.0, 1.0]])).tolist()
+        [0.0, 0.0]
+        >>> d.deterministic_sample.tolist()
+        [[0.5, 0.5], [0.5, 0.5]]
+    """
 
     def __init__(self, concentration1: torch.Tensor, concentration0: torch.Tensor,
                  eps: float = 1e-4):

@@ -6,17 +6,6 @@ fractions of the local map, ``frontier_features`` (K, 4) (row, col, log(1 + size
 centroid distance / 10 m) and ``frontier_mask`` (K,) (slot holds a cluster). Without any
 cluster, slot 0 holds FrontierGoal's fallback (a point behind the agent) and is the
 one valid choice; empty slots repeat slot 0's goal, so any index is safe to execute.
-
->>> import torch
->>> from tensordict import TensorDict
->>> gm = torch.zeros(1, 4, 40, 40, dtype=torch.uint8)
->>> gm[0, 1, 10:30, 5:20] = 1  # one explored block: a single frontier ring
->>> td = TensorDict({"global_map": gm, "global_map_origin": torch.zeros(1, 2),
-...                  "local_map_origin": torch.zeros(1, 2),
-...                  "pose": torch.tensor([[1.2, 2.0, 0.0]])}, [1])
->>> out = FrontierCandidates(3, map_size=40, band=(0.0, 100.0)).candidates(td)
->>> out["frontier_mask"].tolist()
-[[True, False, False]]
 """
 
 from __future__ import annotations
@@ -34,7 +23,30 @@ NUM_FRONTIER_FEATURES = 4
 
 
 class FrontierCandidates(Transform):
-    """Write the top-``k`` frontier goals, features and mask; see the module doc."""
+    """Write the top-``k`` frontier goals, features and mask; see the module doc.
+
+    Args:
+        k: frontier slots (>= 1).
+        map_size: side of the local map, cells (goals are fractions of it).
+        min_cells: clusters need more than ``min_cells`` frontier cells.
+        band: (near, far) metres from the agent within which a cluster's centroid must
+            lie.
+        obstacle_dilation: radius, in cells of the pooled global map, of the obstacle
+            dilation that removes frontier cells.
+        fallback: metres behind the agent of the goal used when there is no cluster.
+        resolution: metres per local-map cell (the pooled global map's are twice that).
+
+    Examples:
+        >>> from tensordict import TensorDict
+        >>> gm = torch.zeros(1, 4, 40, 40, dtype=torch.uint8)
+        >>> gm[0, 1, 10:30, 5:20] = 1  # one explored block: a single frontier ring
+        >>> td = TensorDict({"global_map": gm, "global_map_origin": torch.zeros(1, 2),
+        ...                  "local_map_origin": torch.zeros(1, 2),
+        ...                  "pose": torch.tensor([[1.2, 2.0, 0.0]])}, [1])
+        >>> out = FrontierCandidates(3, map_size=40, band=(0.0, 100.0)).candidates(td)
+        >>> out["frontier_mask"].tolist()
+        [[True, False, False]]
+    """
 
     def __init__(self, k: int = 8, map_size: int = 240, min_cells: int = 4,
                  band: tuple[float, float] = (1.0, 1e9), obstacle_dilation: int = 2,

@@ -4,12 +4,6 @@ The map (``map_std`` float, ``map_rgb`` uint8 scaled to [0, 1]) is max-pooled by
 ``pool`` (SemExp feeds its CNN a 2x max-pooled map too), run through the backbone, and
 its features are joined with 8-wide embeddings of the orientation bin (72) and of the
 goal category (6), as in SemExp, then two 256-wide ReLU layers.
-
->>> import torch
->>> enc = MapEncoder("semexp", in_channels=3, map_size=240)
->>> enc(torch.zeros(2, 3, 240, 240, dtype=torch.uint8), torch.tensor([0, 71]),
-...     torch.tensor([0, 5])).shape
-torch.Size([2, 256])
 """
 
 from __future__ import annotations
@@ -24,7 +18,24 @@ from torchnav.policy.backbones import backbone, load_backbone_weights
 
 
 class MapEncoder(nn.Module):
-    """Map + orientation + goal category -> ``hidden`` features; see the module doc."""
+    """Map + orientation + goal category -> ``hidden`` features; see the module doc.
+
+    Args:
+        network: the backbone, one of ``backbones.NETWORKS``.
+        in_channels: channels of the map observation.
+        map_size: side of the map observation, cells.
+        pool: max-pool factor before the backbone (>= 1, divides ``map_size``).
+        hidden: width of the two ReLU layers and of the output.
+        weights: a local file of pretrained backbone weights, or None.
+        **backbone_options: ViT options of :func:`~torchnav.policy.backbones.backbone`
+            (``patches_per_side``, ``vit_layers``, ...).
+
+    Examples:
+        >>> enc = MapEncoder("semexp", in_channels=3, map_size=240)
+        >>> enc(torch.zeros(2, 3, 240, 240, dtype=torch.uint8), torch.tensor([0, 71]),
+        ...     torch.tensor([0, 5])).shape
+        torch.Size([2, 256])
+    """
 
     def __init__(self, network: str, in_channels: int, map_size: int, pool: int = 1,
                  hidden: int = 256, weights: str | None = None, **backbone_options):

@@ -6,13 +6,6 @@ lambda 0.95). An update computes the trunk's ``hidden`` and GAE advantages witho
 gradients, then runs ``epochs`` passes of shuffled minibatches through TorchRL's
 ``ClipPPOLoss``; in each, the trunk is run once with gradients and both heads read it.
 The learning rate is constant or decays linearly to 0 over ``total_updates``.
-
->>> import torch
->>> from torchnav.policy.actor_critic import ActorCritic, PolicySpec
->>> ac = ActorCritic(PolicySpec(network="semexp", pool=1))
->>> upd = PPOUpdate(ac, PPOSettings(minibatch=4, epochs=1), total_updates=10)
->>> upd.settings.clip, len(upd.optimizer.param_groups)
-(0.2, 1)
 """
 
 from __future__ import annotations
@@ -32,7 +25,30 @@ SCHEDULES = ("constant", "linear")
 
 @dataclass(frozen=True)
 class PPOSettings:
-    """PPO hyper-parameters (SemExp's defaults)."""
+    """PPO hyper-parameters (SemExp's defaults).
+
+    Args:
+        lr: Adam's learning rate (at the start, with the linear schedule).
+        clip: PPO's clipping epsilon, in (0, 1).
+        epochs: passes over the batch per update (>= 1).
+        minibatch: samples per minibatch (>= 1).
+        value_coef: weight of the critic's L2 loss.
+        entropy_coef: weight of the entropy bonus.
+        max_grad_norm: gradients are clipped to this global norm.
+        gamma: discount factor.
+        lmbda: GAE's lambda.
+        lr_schedule: ``"constant"`` or ``"linear"`` (decays to 0 over the updates).
+        normalize_advantage: normalise advantages per minibatch (in ``ClipPPOLoss``);
+            False uses the raw GAE values.
+
+    Examples:
+        >>> PPOSettings(lr_schedule="linear").lr
+        2.5e-05
+        >>> PPOSettings(clip=1.5)
+        Traceback (most recent call last):
+        ...
+        ValueError: clip=1.5 must be in (0, 1)
+    """
 
     lr: float = 2.5e-5
     clip: float = 0.2
@@ -56,7 +72,20 @@ class PPOSettings:
 
 
 class PPOUpdate:
-    """Optimizer, schedule, GAE and clipped loss of one actor-critic; see the module doc."""
+    """Optimizer, schedule, GAE and clipped loss of one actor-critic; see the module doc.
+
+    Args:
+        ac: the actor-critic to train (its parameters are the optimizer's).
+        settings: the hyper-parameters.
+        total_updates: updates of the whole run; the linear schedule reaches 0 there.
+
+    Examples:
+        >>> from torchnav.policy.actor_critic import ActorCritic, PolicySpec
+        >>> ac = ActorCritic(PolicySpec(network="semexp", pool=1))
+        >>> upd = PPOUpdate(ac, PPOSettings(minibatch=4, epochs=1), total_updates=10)
+        >>> upd.settings.clip, len(upd.optimizer.param_groups)
+        (0.2, 1)
+    """
 
     def __init__(self, ac: ActorCritic, settings: PPOSettings = PPOSettings(),
                  total_updates: int = 1):

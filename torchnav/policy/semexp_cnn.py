@@ -3,11 +3,6 @@
 Max-pool 2x, then five 3x3 convolutions (32, 64, 128, 64, 32 channels) with ReLU and
 a 2x max-pool after each of the first three, flattened: ``32 * (S / 16) ^ 2``
 features for an S x S map (S / 16 rounded down, as SemExp's pools do).
-
->>> import torch
->>> net = SemExpCNN(in_channels=24, image_size=240)
->>> net(torch.zeros(1, 24, 240, 240)).shape, net.width
-(torch.Size([1, 7200]), 7200)
 """
 
 from __future__ import annotations
@@ -17,7 +12,17 @@ from torch import nn
 
 
 class SemExpCNN(nn.Module):
-    """SemExp's map CNN; see the module doc."""
+    """SemExp's map CNN; see the module doc.
+
+    Args:
+        in_channels: channels of the input map.
+        image_size: side S of the square input map (>= 16).
+
+    Examples:
+        >>> net = SemExpCNN(in_channels=24, image_size=240)
+        >>> net(torch.zeros(1, 24, 240, 240)).shape, net.width
+        (torch.Size([1, 7200]), 7200)
+    """
 
     def __init__(self, in_channels: int, image_size: int):
         super().__init__()

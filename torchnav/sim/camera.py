@@ -5,10 +5,6 @@ Pixel (u, v) has its centre at (u + 0.5, v + 0.5); the focal length in pixels is
 the camera at horizontal angle ``yaw - atan((u + 0.5 - W / 2) / f)`` and rises
 ``(H / 2 - (v + 0.5)) / hypot(f, u + 0.5 - W / 2)`` metres per metre of horizontal
 travel. Depth is the distance along the optical axis (z-depth), as in Habitat.
-
->>> cam = Camera(width=160, height=120)
->>> round(cam.focal, 3)
-97.048
 """
 
 from __future__ import annotations
@@ -21,7 +17,25 @@ import torch
 
 @dataclass(frozen=True)
 class Camera:
-    """Intrinsics and mounting of the RGB-D camera."""
+    """Intrinsics and mounting of the RGB-D camera.
+
+    Args:
+        width: image width in pixels (even, >= 2).
+        height: image height in pixels (even, >= 2).
+        hfov_deg: horizontal field of view in degrees, in (0, 180).
+        mount_height: height of the optical centre above the agent's floor, metres.
+        min_depth: nearest depth in metres; nearer depths are clipped to it (or zeroed,
+            see :class:`~torchnav.sim.renderer.RenderSettings`).
+        max_depth: farthest depth in metres (the vision range); farther depths are
+            clipped to it (or zeroed).
+
+    Examples:
+        >>> cam = Camera(width=160, height=120)
+        >>> round(cam.focal, 3)
+        97.048
+        >>> cam.column_offsets()[:2].tolist()
+        [-79.5, -78.5]
+    """
 
     width: int = 160
     height: int = 120

@@ -8,12 +8,6 @@ the floor and the stair steps under it. An episode ends when stop is called or a
 ``max_steps`` actions; a finished env ignores further actions and keeps reporting its
 final state until it is reset. Each env is reset on its own and takes the next
 episode of its :class:`EpisodeSource`.
-
->>> env = ObjectNavEnv("val_mini", num_envs=2)
->>> td = env.reset()
->>> td = env.step(td.set("action", torch.tensor([1, 2])))
->>> td["next", "episode_steps"].tolist()
-[1, 1]
 """
 
 from __future__ import annotations
@@ -45,6 +39,30 @@ class ObjectNavEnv(EnvBase):
     quantities ``distance_to_goal``, ``success``, ``path_length``, ``episode_steps``,
     ``collided``, ``episode_index`` and ``start_distance`` are written too (privileged:
     for metrics and rewards, not for policies). ``RenderRGBD`` adds the camera images.
+
+    Args:
+        split: episode split of the default source (``"val_mini"``, ``"val"``, ``"train"``,
+            ...; ``"train"`` samples episodes); ignored when ``source`` is given.
+        num_envs: number of envs in the batch (>= 1).
+        device: device of the simulator state and of every output tensor.
+        max_steps: actions per episode before it is truncated (>= 1).
+        forward_step: length of a forward move, metres (> 0).
+        turn_angle_deg: angle of a left or right turn, degrees, in (0, 360).
+        sliding: if True, a blocked forward move slides along a free axis instead of
+            leaving the agent in place.
+        pose_noise_std: std of the Gaussian noise added to the observed pose, as (metres
+            for x and y, radians for yaw); (0, 0) observes the true pose.
+        seed: seed of the episode source (when built here) and of the pose noise.
+        source: where episodes come from; default: ``EpisodeSource(split, store, seed)``.
+        store: scene cache; default: the source's store, else a fresh
+            :class:`SceneStore` (must be the source's own store if both are given).
+
+    Examples:
+        >>> env = ObjectNavEnv("val_mini", num_envs=2)
+        >>> td = env.reset()
+        >>> td = env.step(td.set("action", torch.tensor([1, 2])))
+        >>> td["next", "episode_steps"].tolist()
+        [1, 1]
     """
 
     batch_locked = True

@@ -3,11 +3,6 @@
 SemExp's training rule: a random house of the split, a storey, a goal category present
 on it, and a start on that storey's navigable floor at least 1.5 m (geodesic) from the
 success region.
-
->>> src = EpisodeSource("val_mini")
->>> index, ep = src.next()
->>> index, ep.episode_id == src.episodes[0].episode_id
-(0, True)
 """
 
 from __future__ import annotations
@@ -25,7 +20,19 @@ GOAL_WEIGHTS = (0.30, 0.15, 0.15, 0.15, 0.15, 0.10)
 def sample_episode(store: SceneStore, scene_id: str, rng: np.random.Generator,
                    episode_id: str, min_distance: float = 1.5, max_distance: float = np.inf,
                    goal_weights=GOAL_WEIGHTS, storey: int | None = None) -> Episode | None:
-    """Return a random valid episode in a scene, or None if the scene has none."""
+    """Return a random valid episode in a scene, or None if the scene has none.
+
+    Args:
+        store: scene cache (grids and goal fields).
+        scene_id: the scene to sample in.
+        rng: generator of every draw (storey order, goal, start cell, yaw).
+        episode_id: id given to the episode.
+        min_distance: least geodesic metres from the start to the success region.
+        max_distance: most geodesic metres from the start to the success region.
+        goal_weights: weight of each goal category (renormalised over the categories
+            present on the storey).
+        storey: the storey to sample on; None tries the storeys in random order.
+    """
     data = store.scene(scene_id)
     grid, house = data.grid, data.house
     storeys = [storey] if storey is not None else list(rng.permutation(house.num_storeys))
@@ -61,6 +68,24 @@ class EpisodeSource:
     ``sample=True`` (the default for ``train``) draws episodes with
     :func:`sample_episode` from the split's scenes, seeded by ``seed``; ``num_scenes``
     keeps only the first ``num_scenes`` of them (training on a small set of houses).
+
+    Args:
+        split: name of a shipped split (``"train"``, ``"val"``, ``"val_mini"``,
+            ``"multifloor_val"``); with ``episodes`` given, only a name for them.
+        store: scene cache used for sampling; default: a fresh :class:`SceneStore`. Its
+            success rule must match the split's.
+        seed: seed of the sampling generator (see :meth:`seed`).
+        sample: True to sample episodes, False to hand out the split's in order;
+            default: True only for ``split="train"``.
+        episodes: episodes to hand out instead of loading ``split``.
+        num_scenes: keep only the first ``num_scenes`` scenes (sorted ids) of the split;
+            needs a sampled source.
+
+    Examples:
+        >>> src = EpisodeSource("val_mini")
+        >>> index, ep = src.next()
+        >>> index, ep.episode_id == src.episodes[0].episode_id
+        (0, True)
     """
 
     def __init__(self, split: str = "val_mini", store: SceneStore | None = None, seed: int = 0,

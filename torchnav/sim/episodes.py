@@ -4,11 +4,6 @@ Habitat is y-up with the agent facing -z; torchnav is z-up with yaw 0 facing +x.
 torchnav point (x, y, z) is Habitat's ``[x, z, -y]`` and a yaw is the rotation
 ``theta = yaw - pi/2`` about Habitat's +y axis, stored as the quaternion
 ``[0, sin(theta/2), 0, cos(theta/2)]`` (x, y, z, w order, as in Habitat's files).
-
->>> ep = Episode("0", "tn1-s000003-f1-A", (1.0, 2.0, 0.0), 0.5, "chair", 0, 3.2)
->>> back = Episode.from_habitat(ep.to_habitat())
->>> round(back.start_yaw, 6), back.start_position
-(0.5, (1.0, 2.0, 0.0))
 """
 
 from __future__ import annotations
@@ -48,7 +43,24 @@ def yaw_from_habitat(q: list[float]) -> float:
 
 @dataclass(frozen=True)
 class Episode:
-    """One ObjectNav episode in torchnav's frame (position x, y, floor height z)."""
+    """One ObjectNav episode in torchnav's frame (position x, y, floor height z).
+
+    Attributes:
+        episode_id: the episode's id in its split.
+        scene_id: scene id of the house (regenerates it, see
+            :func:`torchnav.sim.house.scene_id`).
+        start_position: start (x, y, z) in metres; z is the floor height there.
+        start_yaw: start heading in radians, 0 facing +x, counter-clockwise (finite).
+        object_category: goal category name, one of the six goal categories.
+        floor_id: storey of the start and of the goal (0 is the ground floor).
+        geodesic_distance: geodesic metres from the start to the success region.
+
+    Examples:
+        >>> ep = Episode("0", "tn1-s000003-f1-A", (1.0, 2.0, 0.0), 0.5, "chair", 0, 3.2)
+        >>> back = Episode.from_habitat(ep.to_habitat())
+        >>> round(back.start_yaw, 6), back.start_position
+        (0.5, (1.0, 2.0, 0.0))
+    """
 
     episode_id: str
     scene_id: str
@@ -117,7 +129,22 @@ class Episode:
 
 @dataclass(frozen=True)
 class SplitFile:
-    """A loaded split: its episodes and the scenes (id -> fingerprint) it uses."""
+    """A loaded split: its episodes and the scenes (id -> fingerprint) it uses.
+
+    Attributes:
+        name: the split's name (``torchnav.split`` in the file, else the file's stem).
+        episodes: the split's episodes, in file order.
+        scenes: scene id -> primitives fingerprint ("" where the file names none).
+        success_rule: the success rule the episodes were made with (``"semexp"`` or
+            ``"habitat"``).
+
+    Examples:
+        >>> split = load_split("val_mini")
+        >>> split.name, split.success_rule
+        ('val_mini', 'semexp')
+        >>> {e.scene_id for e in split.episodes} <= set(split.scenes)
+        True
+    """
 
     name: str
     episodes: tuple[Episode, ...]

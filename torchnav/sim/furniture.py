@@ -4,15 +4,6 @@ A template writes its parts in a local frame whose front faces +y' and whose
 footprint is centred on the origin, then :class:`Placement` rotates it by a multiple
 of 90 degrees into the world. Look-alike pairs share parts on purpose: a bed and a
 couch both have a low fabric base with an upright back, a chair is a small couch.
-
->>> import numpy as np
->>> from torchnav.sim.palettes import palette
->>> from torchnav.sim.scene import PrimitiveList
->>> prims = PrimitiveList()
->>> place = Placement(prims, (1.0, 1.0), 0, 0.0, semantic=0, instance=1)
->>> top = chair(place, np.random.default_rng(0), palette("A"))
->>> len(prims.rows)
-6
 """
 
 from __future__ import annotations
@@ -34,6 +25,25 @@ class Placement:
 
     ``quarter`` k turns the local front (+y') to world direction +y, -x, -y, +x for
     k = 0, 1, 2, 3.
+
+    Args:
+        prims: the builder the template's prisms are appended to.
+        center: world (x, y) of the template's local origin, metres.
+        quarter: number of counter-clockwise quarter turns (taken modulo 4).
+        floor_z: world height of the floor the template stands on, metres.
+        semantic: category id of the parts (``torchnav.categories``); a part may
+            override it.
+        instance: instance id of every part (> 0 for objects; 0 is structure).
+
+    Examples:
+        >>> import numpy as np
+        >>> from torchnav.sim.palettes import palette
+        >>> from torchnav.sim.scene import PrimitiveList
+        >>> prims = PrimitiveList()
+        >>> place = Placement(prims, (1.0, 1.0), 0, 0.0, semantic=0, instance=1)
+        >>> top = chair(place, np.random.default_rng(0), palette("A"))
+        >>> len(prims.rows)
+        6
     """
 
     prims: PrimitiveList
@@ -48,7 +58,20 @@ class Placement:
         return self.center[0] + c * lx - s * ly, self.center[1] + s * lx + c * ly
 
     def box(self, lx, ly, hx, hy, z0, z1, color, texture=PLAIN, scale=1.0, semantic=None):
-        """Add a box given in local coordinates and heights above the floor."""
+        """Add a box given in local coordinates and heights above the floor.
+
+        Args:
+            lx: local x' of the box's centre, metres.
+            ly: local y' of the box's centre, metres.
+            hx: half extent along x', metres.
+            hy: half extent along y', metres.
+            z0: bottom above the floor, metres.
+            z1: top above the floor, metres.
+            color: RGB in [0, 1].
+            texture: texture id (``torchnav.sim.scene``).
+            scale: metres per texture period.
+            semantic: category id of this part; None: the placement's.
+        """
         wx, wy = self._to_world(lx, ly)
         half = (hx, hy) if self.quarter % 2 == 0 else (hy, hx)
         self.prims.box((wx, wy), half, (self.floor_z + z0, self.floor_z + z1), color, texture,
@@ -63,7 +86,18 @@ class Placement:
 
 @dataclass(frozen=True)
 class Surface:
-    """A horizontal surface small objects can stand on (world rect, height)."""
+    """A horizontal surface small objects can stand on (world rect, height).
+
+    Attributes:
+        rect: the surface's world footprint (x0, y0, x1, y1), metres.
+        z: world height of the surface, metres.
+
+    Examples:
+        >>> top = Surface((0.0, 0.0, 1.2, 0.8), z=0.76)
+        >>> x0, y0, x1, y1 = top.rect
+        >>> round((x1 - x0) * (y1 - y0), 2), top.z
+        (0.96, 0.76)
+    """
 
     rect: tuple[float, float, float, float]
     z: float

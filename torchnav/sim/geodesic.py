@@ -60,7 +60,27 @@ def _shift(a: np.ndarray, dy: int, dx: int, fill) -> np.ndarray:
 
 @dataclass
 class GridGraph:
-    """The walkable cells of all storeys as one sparse graph (edge weights in metres)."""
+    """The walkable cells of all storeys as one sparse graph (edge weights in metres).
+
+    Cells of two storeys with the same walking height (stair cells) share one node.
+
+    Args:
+        mask: (S, Gy, Gx) bool, the cells that are nodes (e.g. ``NavGrid.navigable``).
+        height: (S, Gy, Gx) walking height of every cell, metres (NaN: no floor).
+        resolution: cell size in metres (the length of a (1, 0) move).
+        max_climb: largest height difference, metres, an edge may bridge.
+
+    Attributes:
+        node: (S, Gy, Gx) int64 node id of every cell, -1 where not walkable.
+        matrix: (N, N) symmetric sparse matrix of edge lengths in metres.
+
+    Examples:
+        >>> g = GridGraph(np.ones((1, 1, 3), bool), np.zeros((1, 1, 3)))
+        >>> g.node.tolist()
+        [[[0, 1, 2]]]
+        >>> round(float(distance_field(g, np.array([[[True, False, False]]]))[0, 0, 2]), 3)
+        0.1
+    """
 
     node: np.ndarray  # (S, Gy, Gx) int64 node id, -1 where not walkable
     matrix: csr_matrix
@@ -130,6 +150,16 @@ def success_region(house: House, grid: NavGrid, category: int, storey: int,
     """Return the (S, Gy, Gx) bool mask of cells where stopping succeeds.
 
     Empty if the category has no instance on ``storey``; see the module doc for rules.
+
+    Args:
+        house: the house.
+        grid: its navigation grids.
+        category: the goal's ``torchnav.categories`` id.
+        storey: the storey whose instances count (the region lies on it).
+        rule: ``"semexp"`` or ``"habitat"``.
+        success_distance: largest distance, metres, measured around walls, from an
+            instance's footprint.
+        viewpoint_radius: habitat rule: geodesic metres from a view point.
     """
     if rule not in SUCCESS_RULES:
         raise ValueError(f"success_rule={rule!r} is unknown; allowed: {list(SUCCESS_RULES)}")

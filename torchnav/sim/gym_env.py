@@ -4,12 +4,6 @@ Observation: ``rgb``, ``depth``, ``goal_category`` and ``pose``; actions 0-3 as 
 :class:`ObjectNavEnv`. Reward: geodesic metres gained toward the success region at
 this step (a plain dense signal; torchnav's reward transforms are the configurable
 ones). ``info`` carries distance_to_goal, success, path_length and episode_id.
-
->>> import gymnasium, torchnav
->>> env = gymnasium.make("torchnav/ObjectNav-v0")
->>> obs, info = env.reset(seed=0)
->>> obs["rgb"].shape
-(120, 160, 3)
 """
 
 from __future__ import annotations
@@ -27,7 +21,23 @@ from torchnav.sim.renderer import Renderer
 
 
 class ObjectNavGymEnv(gym.Env):
-    """Single-env gymnasium wrapper around :class:`ObjectNavEnv` and the renderer."""
+    """Single-env gymnasium wrapper around :class:`ObjectNavEnv` and the renderer.
+
+    Args:
+        split: episode split of the underlying :class:`ObjectNavEnv`.
+        camera: the camera rendered at every reset and step.
+        render_mode: gymnasium render mode, ``"rgb_array"`` or None (``render()`` returns
+            the last RGB frame either way).
+        **env_kwargs: further :class:`ObjectNavEnv` arguments (``max_steps``, ``seed``,
+            ...; not ``num_envs``, which is 1).
+
+    Examples:
+        >>> import gymnasium, torchnav
+        >>> env = gymnasium.make("torchnav/ObjectNav-v0")
+        >>> obs, info = env.reset(seed=0)
+        >>> obs["rgb"].shape
+        (120, 160, 3)
+    """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 

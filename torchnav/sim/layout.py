@@ -29,7 +29,24 @@ STAIRWELL_SIZE = (5.8, 2.3)  # length along x, depth along y
 
 @dataclass
 class Opening:
-    """A doorway between rooms ``a`` and ``b`` on their shared wall line."""
+    """A doorway between rooms ``a`` and ``b`` on their shared wall line.
+
+    Attributes:
+        a: index of one room in :attr:`Plan.rooms`.
+        b: index of the other room (0, the corridor, for a room's own doorway).
+        axis: ``"x"``: the wall runs along x at y = ``line``; ``"y"``: along y at
+            x = ``line``.
+        line: the wall line's world coordinate, metres.
+        span: (lo, hi) extent of the doorway along the wall, metres.
+        lintel: height of the lintel above the floor, metres; None for no lintel.
+
+    Examples:
+        >>> import numpy as np
+        >>> plan = floor_plan(np.random.default_rng(0), 10.0, 8.0, storey=0, num_rooms=5)
+        >>> door = plan.openings[0]
+        >>> plan.rooms[door.b].kind, door.axis, round(float(door.span[1] - door.span[0]), 2)
+        ('hallway', 'x', 0.91)
+    """
 
     a: int
     b: int
@@ -41,7 +58,19 @@ class Opening:
 
 @dataclass
 class Plan:
-    """Rooms of one storey and the openings between them."""
+    """Rooms of one storey and the openings between them.
+
+    Args:
+        storey: the storey's index (0 is the ground floor).
+        rooms: the storey's rooms; ``rooms[0]`` is the corridor in plans made by
+            :func:`floor_plan`.
+        openings: doorways and wide openings between the rooms.
+
+    Examples:
+        >>> plan = Plan(0, [Room("hallway", (0.0, 0.0, 8.0, 1.0), 0)])
+        >>> plan.rooms[0].area, plan.openings
+        (8.0, [])
+    """
 
     storey: int
     rooms: list[Room] = field(default_factory=list)
@@ -93,6 +122,15 @@ def floor_plan(rng: np.random.Generator, lx: float, ly: float, storey: int, num_
 
     The corridor counts as a room (``"hallway"``); a stairwell, when asked for, takes
     the west end of the south band on every storey.
+
+    Args:
+        rng: generator of every draw.
+        lx: the storey's length along x, metres.
+        ly: the storey's depth along y, metres.
+        storey: the storey's index (rooms are tagged with it).
+        num_rooms: about how many rooms, the corridor included.
+        stairwell: reserve the stairwell rectangle (two-storey houses).
+        multi: the storey belongs to a two-storey house (other room types per storey).
     """
     plan = Plan(storey)
     wc = float(rng.uniform(*CORRIDOR_WIDTH))

@@ -28,7 +28,23 @@ RESOLUTION = 0.05
 
 @dataclass(frozen=True)
 class AgentBody:
-    """The agent's collision cylinder (Habitat ObjectNav / Gibson defaults)."""
+    """The agent's collision cylinder (Habitat ObjectNav / Gibson defaults).
+
+    Args:
+        radius: the cylinder's radius, metres; navigable cells keep it from obstacles.
+        height: the cylinder's height, metres (top of the body band).
+        max_climb: largest step the agent walks up or down, metres (bottom of the body
+            band; larger jumps between cells are cliffs).
+        eye_height: height of the line of sight above the floor, metres (for
+            ``NavGrid.eye_blocked``).
+
+    Examples:
+        >>> from torchnav.sim.house import generate_house
+        >>> house = generate_house(3)
+        >>> wide = nav_grid(house, AgentBody(radius=0.3)).navigable.sum()
+        >>> bool(wide < nav_grid(house).navigable.sum())
+        True
+    """
 
     radius: float = 0.18
     height: float = 0.88
@@ -38,7 +54,25 @@ class AgentBody:
 
 @dataclass(frozen=True)
 class NavGrid:
-    """Grids of one house, shape (S, Gy, Gx); cell (j, i) has centre origin + (i+.5, j+.5)*res."""
+    """Grids of one house, shape (S, Gy, Gx); cell (j, i) has centre origin + (i+.5, j+.5)*res.
+
+    Attributes:
+        origin: world (x, y) of the grid's corner (cell (0, 0)'s lower-left), metres.
+        resolution: cell size, metres.
+        height: (S, Gy, Gx) float32 walking height per storey, metres; NaN: no floor.
+        occupied: (S, Gy, Gx) bool, a solid overlaps the agent's body band.
+        eye_blocked: (S, Gy, Gx) bool, a solid crosses eye height (blocks line of sight).
+        structure: (S, Gy, Gx) bool, walls, railings and stair sides in the body band.
+        navigable: (S, Gy, Gx) bool, cells the agent's centre may occupy.
+        instance_cells: instance id -> flat (Gy * Gx) indices of its footprint cells.
+
+    Examples:
+        >>> from torchnav.sim.house import generate_house
+        >>> g = nav_grid(generate_house(3))
+        >>> row, col = g.cell_of(g.origin[0] + 0.07, g.origin[1] + 0.12)
+        >>> int(row), int(col), g.shape == g.navigable.shape[1:]
+        (2, 1, True)
+    """
 
     origin: tuple[float, float]
     resolution: float
@@ -71,7 +105,15 @@ class NavGrid:
 
 def footprint_cells(prims: Primitives, k: int, origin, res: float, shape) -> tuple[slice, slice,
                                                                                    np.ndarray]:
-    """Return (rows, cols, mask) of the grid cells a prism's footprint overlaps."""
+    """Return (rows, cols, mask) of the grid cells a prism's footprint overlaps.
+
+    Args:
+        prims: the prisms.
+        k: index of the prism.
+        origin: world (x, y) of the grid's corner, metres.
+        res: cell size, metres.
+        shape: (Gy, Gx) of the grid (the slices are clipped to it).
+    """
     cx, cy = prims.center[k]
     hx, hy = prims.half[k]
     gy, gx = shape

@@ -28,7 +28,33 @@ def _hex(*codes: str) -> tuple[RGB, ...]:
 
 @dataclass(frozen=True)
 class Palette:
-    """Colour pools of one appearance domain."""
+    """Colour pools of one appearance domain.
+
+    Colours are RGB triples in [0, 1]; textures are ``torchnav.sim.scene`` texture ids.
+
+    Attributes:
+        wall: wall colours (one drawn per room).
+        wall_textures: wall textures (one drawn per room).
+        floor_by_room: room kind -> (colour, texture) choices of its floor.
+        ceiling: the ceiling colour.
+        wood: wood colours (frames, legs, tables, shelves).
+        fabric: fabric colours, shared by beds, couches and chairs.
+        white: whites (porcelain, pillows, appliances).
+        metal: metal colours (appliances, tv frames, handles).
+        green: foliage colours of potted plants.
+        terracotta: plant pot colours.
+        ceramic: colours of vases and cups (and, with ``fabric``, of books).
+        glass: bottle colours.
+        screen: dark colours of tv screens and oven glass.
+        fabric_texture: the texture of upholstery and bed covers.
+
+    Examples:
+        >>> from torchnav.sim.scene import FABRIC, STRIPES
+        >>> palette("A").fabric_texture == FABRIC, palette("B").fabric_texture == STRIPES
+        (True, True)
+        >>> sorted(palette("A").floor_by_room) == sorted(palette("B").floor_by_room)
+        True
+    """
 
     wall: tuple[RGB, ...]
     wall_textures: tuple[int, ...]

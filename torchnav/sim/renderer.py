@@ -14,16 +14,6 @@ again from all their candidates, ``K`` at a time, and so are the columns of the 
 bands that see more prisms than the first pass holds (every band is padded to the
 largest, so one crowded view would otherwise slow the whole batch): the result is
 exact for the scene model.
-
->>> import torch
->>> from torchnav.sim.house import generate_house
->>> from torchnav.sim.scene_batch import SceneBatch
->>> sb = SceneBatch.empty(1, 64, torch.device("cpu")).write(torch.tensor([0]),
-...                                                          [generate_house(3)])
->>> out = render(sb, torch.tensor([[2.0, 2.0, 0.0]]), torch.tensor([0.88]),
-...              torch.tensor([0]), Camera())
->>> out["rgb"].shape, out["depth"].shape
-(torch.Size([1, 120, 160, 3]), torch.Size([1, 120, 160, 1]))
 """
 
 from __future__ import annotations
@@ -53,7 +43,30 @@ class RenderSettings:
     """Renderer options: candidates per column in the first pass, pixels per pass (larger
     batches are rendered in slices of whole envs), columns per culling band, prisms per
     band in the first pass (columns of bands that see more are re-rendered),
-    out-of-range depth."""
+    out-of-range depth.
+
+    The four sizes only split the work (the render is exact for any of them).
+
+    Args:
+        candidates: candidates kept per column in the first pass (K, >= 1); columns with
+            more are re-rendered from all theirs, K at a time.
+        pixels_per_pass: pixels rendered per pass (>= 1); a larger batch is rendered in
+            slices of whole envs.
+        band_columns: columns per culling band (>= 1; the largest divisor of the image
+            width up to it is used).
+        band_prisms: prisms per band in the first pass (>= 1); the columns of bands that
+            see more are re-rendered.
+        depth_out_of_range: ``"clip"`` clamps depth to the camera's [min_depth,
+            max_depth] (Habitat); ``"zero"`` sets depth outside that range to 0.
+
+    Examples:
+        >>> RenderSettings(depth_out_of_range="zero").candidates
+        8
+        >>> RenderSettings(depth_out_of_range="nan")
+        Traceback (most recent call last):
+        ...
+        ValueError: depth_out_of_range='nan'; allowed: ['clip', 'zero']
+    """
 
     candidates: int = 8
     pixels_per_pass: int = 32 * 640 * 480
@@ -74,7 +87,25 @@ class RenderSettings:
 
 class Rays:
     """Per-camera constants: column angle offsets (W,) float64, z-depth factor (W,), and the
-    rise per horizontal metre of every pixel ray and its inverse (H, W)."""
+    rise per horizontal metre of every pixel ray and its inverse (H, W).
+
+    Args:
+        camera: the camera whose rays these are.
+        device: device of the tensors.
+
+    Attributes:
+        angle: (W,) float64 ``atan(du / f)`` of every column (subtracted from the yaw).
+        cos_col: (W,) z-depth per unit of horizontal distance, ``f / hypot(f, du)``.
+        slopes: (H, W) rise per horizontal metre of every pixel's ray.
+        inv_slope: (H, W) ``1 / slopes`` (no ray is level: H is even).
+
+    Examples:
+        >>> rays = Rays(Camera(width=160, height=120), "cpu")
+        >>> rays.angle.shape, rays.slopes.shape
+        (torch.Size([160]), torch.Size([120, 160]))
+        >>> bool((rays.slopes[0] > 0).all() and (rays.slopes[-1] < 0).all())
+        True
+    """
 
     def __init__(self, camera: Camera, device) -> None:
         f = camera.focal
@@ -351,7 +382,22 @@ class Renderer:
     ``pose`` (B, 3) x, y, yaw; ``cam_z`` (B,) camera height in world z; ``storey`` (B,)
     the storey the camera is on. Returns rgb (B, H, W, 3) uint8, depth (B, H, W, 1)
     metres, semantic_gt / instance_gt (B, H, W) int64 and hit_distance (B, H, W), the
-    horizontal distance to each hit (inf where none).
+    horizontal distance to each hit (inf where none). :func:`render` renders once with a
+    fresh renderer.
+
+    Args:
+        camera: the camera rendered (image size, field of view, depth range).
+        settings: the renderer's options.
+        compile: if True, ``torch.compile`` the rendering stages (first calls compile).
+
+    Examples:
+        >>> from torchnav.sim.house import generate_house
+        >>> sb = SceneBatch.empty(1, 64, torch.device("cpu")).write(torch.tensor([0]),
+        ...                                                          [generate_house(3)])
+        >>> out = Renderer(Camera())(sb, torch.tensor([[2.0, 2.0, 0.0]]), torch.tensor([0.88]),
+        ...                          torch.tensor([0]))
+        >>> out["rgb"].shape, out["depth"].shape
+        (torch.Size([1, 120, 160, 3]), torch.Size([1, 120, 160, 1]))
     """
 
     def __init__(self, camera: Camera = Camera(), settings: RenderSettings = RenderSettings(),
@@ -508,7 +554,25 @@ class BandPrisms(NamedTuple):
     """What each band of columns may see (:func:`band_prims`): ``prims`` (B, NB, Pb) and
     ``table`` (B, 12, NB, Pb) for the first pass, ``order`` (B, NB, P) every prism (the
     ``seen`` (B, NB) seen ones first, each part in prism order), ``most`` the largest
-    ``seen``."""
+    ``seen``.
+
+    Attributes:
+        prims: (B, NB, Pb) int64 prism indices of each band's first pass (padded with
+            unseen prisms).
+        table: (B, 12, NB, Pb) the :func:`prim_table` rows of ``prims``.
+        order: (B, NB, P) int64 every prism, each band's seen ones first.
+        seen: (B, NB) int64 number of prisms each band sees.
+        most: the largest ``seen``.
+
+    Examples:
+        >>> from torchnav.sim.house import generate_house
+        >>> sb = SceneBatch.empty(1, 64, torch.device("cpu")).write(torch.tensor([0]),
+        ...                                                          [generate_house(3)])
+        >>> culled = band_prims(sb, prim_table(sb), torch.tensor([[2.0, 2.0, 0.0]]),
+        ...                     Rays(Camera(width=160), "cpu"), band_columns=16)
+        >>> culled.prims.shape[:2], culled.most == int(culled.seen.max())
+        (torch.Size([1, 10]), True)
+    """
 
     prims: torch.Tensor
     table: torch.Tensor

@@ -1,12 +1,4 @@
-"""Houses as padded torch tensors, one slot per env, for batched rendering.
-
->>> import torch
->>> from torchnav.sim.house import generate_house
->>> sb = SceneBatch.empty(2, 64, torch.device("cpu"))
->>> sb = sb.write(torch.tensor([1]), [generate_house(3)])
->>> bool(sb.kind[1, 0] != PAD), bool(sb.kind[0, 0] == PAD)
-(True, True)
-"""
+"""Houses as padded torch tensors, one slot per env, for batched rendering."""
 
 from __future__ import annotations
 
@@ -26,7 +18,32 @@ LABEL_LIMITS = {"texture": 8, "semantic": 32, "instance": 2 ** 24 // (8 * 32)}
 
 @dataclass(frozen=True)
 class SceneBatch:
-    """Per-env scene tensors, padded to ``P`` prisms (kind == PAD marks padding)."""
+    """Per-env scene tensors, padded to ``P`` prisms (kind == PAD marks padding).
+
+    Attributes:
+        box: (B, P, 4) float32 footprint cx, cy, hx, hy, metres.
+        z: (B, P, 2) float32 height range z0, z1, metres.
+        kind: (B, P) int64 ``BOX``, ``CYLINDER`` or ``PAD``.
+        color: (B, P, 3) float32 RGB in [0, 1].
+        texture: (B, P) int64 texture ids.
+        texture_scale: (B, P) float32 metres per pattern period.
+        semantic: (B, P) int64 category ids.
+        instance: (B, P) int64 instance ids (0: structure).
+        holes: (B, MAX_HOLES, 4) float32 stairwell openings (x0, y0, x1, y1); an empty
+            entry is (1, 1, 0, 0).
+        storey_z: (B, MAX_STOREYS, 2) float32 floor and ceiling height per storey.
+        building_z: (B, 2) float32 lowest floor and highest ceiling.
+
+    Examples:
+        >>> import torch
+        >>> from torchnav.sim.house import generate_house
+        >>> sb = SceneBatch.empty(2, 64, torch.device("cpu"))
+        >>> sb = sb.write(torch.tensor([1]), [generate_house(3)])
+        >>> bool(sb.kind[1, 0] != PAD), bool(sb.kind[0, 0] == PAD)
+        (True, True)
+        >>> sb.capacity  # grown (in steps of 64) to hold the house's prisms
+        256
+    """
 
     box: torch.Tensor  # (B, P, 4) float32: cx, cy, hx, hy
     z: torch.Tensor  # (B, P, 2) float32

@@ -2,11 +2,6 @@
 
 Fields are computed once per (scene, goal category, storey, success rule) and reused by
 every episode, env and metric that asks for them.
-
->>> store = SceneStore()
->>> field = store.goal_field("tn1-s000003-f1-A", goal=4, storey=0)  # toilet
->>> field.shape[0], float(field.min())
-(1, 0.0)
 """
 
 from __future__ import annotations
@@ -25,7 +20,18 @@ from torchnav.sim.scene import House
 
 @dataclass(frozen=True)
 class SceneData:
-    """A house with its grids and walkable graph."""
+    """A house with its grids and walkable graph.
+
+    Attributes:
+        house: the generated house.
+        grid: its navigation grids (:func:`~torchnav.sim.occupancy.nav_grid`).
+        graph: the graph of its navigable cells, both storeys in one.
+
+    Examples:
+        >>> data = SceneStore().scene("tn1-s000003-f1-A")
+        >>> data.house.seed, data.grid.navigable.shape == data.graph.node.shape
+        (3, True)
+    """
 
     house: House
     grid: NavGrid
@@ -33,7 +39,21 @@ class SceneData:
 
 
 class SceneStore:
-    """LRU cache of :class:`SceneData` and goal distance fields."""
+    """LRU cache of :class:`SceneData` and goal distance fields.
+
+    Args:
+        body: the agent's collision cylinder the grids are made for.
+        success_rule: ``"semexp"`` or ``"habitat"`` (see :mod:`torchnav.sim.geodesic`).
+        success_distance: metres from a goal object within which stopping succeeds.
+        max_scenes: scenes kept before the least recently used is dropped.
+        max_fields: goal distance fields kept before the least recently used is dropped.
+
+    Examples:
+        >>> store = SceneStore()
+        >>> field = store.goal_field("tn1-s000003-f1-A", goal=4, storey=0)  # toilet
+        >>> field.shape[0], float(field.min())
+        (1, 0.0)
+    """
 
     def __init__(self, body: AgentBody = AgentBody(), success_rule: str = "semexp",
                  success_distance: float = 1.0, max_scenes: int = 64, max_fields: int = 256):
