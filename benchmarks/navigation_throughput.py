@@ -23,8 +23,8 @@ from pathlib import Path
 import torch
 from report import machine, write_report
 
+from torchnav.chains import NavigationOptions, goal_policy, navigation_env
 from torchnav.nav.local_planner import LocalPlanner
-from torchnav.nav.navigation_env import goal_policy, navigation_env
 from torchnav.perception.detect import Detect
 from torchnav.perception.semantic_map import SemanticMap
 from torchnav.sim.render_rgbd import RenderRGBD
@@ -47,8 +47,8 @@ def _timed(fn, bucket: dict, name: str):
 def measure(batch: int, map_size: int, warmup: int, steps: int, compile: bool,
             store: SceneStore) -> dict:
     """Return steps/s and seconds per stage for one configuration."""
-    env = navigation_env("val", num_envs=batch, map_size=map_size, compile=compile,
-                         store=store)
+    env = navigation_env(NavigationOptions("val", num_envs=batch, map_size=map_size,
+                                           compile=compile), store=store)
     spent: dict[str, float] = defaultdict(float)
     for t in env.base_env.env.transform:
         if type(t) in STAGES:

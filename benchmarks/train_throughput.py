@@ -25,7 +25,7 @@ from hydra import compose, initialize_config_dir
 from report import machine, write_report
 
 from torchnav.policy.learning_curve import read_scalars
-from torchnav.policy.trainer import PPOTrainer
+from torchnav.training import PPOTrainer
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results" / "train_throughput.txt"

@@ -18,7 +18,7 @@ import hydra
 import torch
 from omegaconf import DictConfig
 
-from torchnav.policy.trainer import PPOTrainer
+from torchnav.training import PPOTrainer
 
 
 @hydra.main(config_path="../conf", config_name="train_ppo", version_base=None)

@@ -9,8 +9,9 @@ from torchrl.envs import Compose, TransformedEnv
 
 from torchnav import keys
 from torchnav.enhance.dynamic_goal import DynamicGoalSelection
-from torchnav.enhance.remapping_mask import MAP_CLEARED, RemappingMask
+from torchnav.enhance.remapping_mask import RemappingMask
 from torchnav.enhance.untrap_helper import UntrapHelper
+from torchnav.map_channels import EXPLORED
 from torchnav.perception.semantic_map import SemanticMap
 from torchnav.sim.env import FORWARD, LEFT, RIGHT, ObjectNavEnv
 from torchnav.sim.episode_source import EpisodeSource
@@ -70,7 +71,7 @@ def test_untrap_turns_alternate_between_trap_events():
         td = TensorDict({keys.POSE: pose.clone(), keys.ACTION: torch.tensor([FORWARD])}, [1])
         out = helper.inv(td)
         executed = out[keys.ACTION].clone()
-        helper.state["last_action"] = executed
+        helper.last_action = executed
         if executed.item() == FORWARD and k in (2, 4):
             pose = pose + torch.tensor([[0.25, 0.0, 0.0]])  # this forward got through
         turns.append(executed.item())
@@ -97,8 +98,8 @@ def test_dynamic_goal_rejects_bad_patience():
 
 def _remap_env(store, split):
     base = ObjectNavEnv(split, store=store)
-    return base, TransformedEnv(base, Compose(RenderRGBD(), SemanticMap(
-        semantic_key=keys.SEMANTIC_GT), RemappingMask(patience=3)))
+    return base, TransformedEnv(base, Compose(RenderRGBD(), RemappingMask(patience=3),
+                                              SemanticMap(semantic_key=keys.SEMANTIC_GT)))
 
 
 def test_remapping_mask_clears_the_map_after_steps_on_stairs(store):
@@ -106,11 +107,15 @@ def test_remapping_mask_clears_the_map_after_steps_on_stairs(store):
     td = env.reset()
     assert td[keys.LOCAL_MAP][0, 1].sum() > 0
     base.floor_z += 0.5  # the agent now stands half a storey up: a stair region
-    cleared = []
+    cleared, explored = [], []
     for _ in range(4):
         td = env.step(td.set(keys.ACTION, torch.tensor([LEFT])))["next"]
-        cleared.append(bool(td[MAP_CLEARED][0]))
+        cleared.append(bool(td[keys.MAP_CLEARED][0]))
+        explored.append((int(td[keys.LOCAL_MAP][0, EXPLORED].sum()),
+                         float(td[keys.EXPLORED_AREA][0])))
     assert cleared == [False, False, True, False]  # fires once, then the new floor holds
+    # the map read the key: empty at the step it fired, refilled by the next frame
+    assert explored[1][0] > 0 and explored[2] == (0, 0.0) and explored[3][0] > 0
 
 
 def test_remapping_mask_never_fires_on_flat_floor(store):
@@ -118,4 +123,4 @@ def test_remapping_mask_never_fires_on_flat_floor(store):
     td = env.reset()
     for k in range(20):
         td = env.step(td.set(keys.ACTION, torch.tensor([FORWARD if k % 3 else LEFT])))["next"]
-        assert not td[MAP_CLEARED].any()
+        assert not td[keys.MAP_CLEARED].any()

@@ -6,12 +6,12 @@ import torch
 from tensordict import TensorDict
 
 from torchnav import keys
+from torchnav.chains import goal_policy
+from torchnav.nav.candidate_goal import CandidateGoal, corner_candidates
 from torchnav.nav.corner_goal import CornerGoal
 from torchnav.nav.frontier_goal import FrontierGoal, frontier_map
-from torchnav.nav.navigation_env import goal_policy
 from torchnav.nav.random_goal import RandomGoal
 from torchnav.nav.unexplored_corner_goal import UnexploredCornerGoal
-from torchnav.policy.candidate_goal import CandidateGoal, corner_candidates
 
 
 def _corner_td(xy, steps):

@@ -7,8 +7,8 @@ from torchrl.envs import Compose, Transform, TransformedEnv
 from torchrl.envs.utils import check_env_specs
 
 from torchnav import keys
+from torchnav.chains import NavigationOptions, goal_policy, navigation_env
 from torchnav.nav.macro_step import MacroStep
-from torchnav.nav.navigation_env import goal_policy, navigation_env
 from torchnav.sim.env import FORWARD, LEFT, ObjectNavEnv
 
 
@@ -47,7 +47,8 @@ def test_macro_step_masks_an_env_that_stops_early(store):
 
 
 def test_navigation_chain_passes_check_env_specs_and_runs_in_a_collector(store):
-    env = navigation_env("val_mini", num_envs=2, macro_steps=2, max_steps=6, store=store)
+    env = navigation_env(NavigationOptions("val_mini", num_envs=2, macro_steps=2, max_steps=6),
+                         store=store)
     check_env_specs(env)
     policy = goal_policy("frontier")
     collector = Collector(env, policy, frames_per_batch=4, total_frames=8,

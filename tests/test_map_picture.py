@@ -4,8 +4,8 @@ import cv2
 import numpy as np
 import torch
 
+from torchnav.colors import semantic_colors
 from torchnav.perception.map_rgb import PALETTE
-from torchnav.viz.colors import semantic_colors
 from torchnav.viz.map_picture import frames_and_map, map_image, write_video
 
 

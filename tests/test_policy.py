@@ -4,19 +4,19 @@ import math
 
 import pytest
 import torch
+from _frontier_bandit import bandit_batch, bandit_curve, right_probability
 from tensordict import TensorDict
 from torchvision.models import VisionTransformer, resnet18
 
 from torchnav import keys
+from torchnav.chains import NavigationOptions, policy_env
+from torchnav.nav.candidate_goal import CandidateGoal
 from torchnav.policy.actor_critic import ActorCritic, PolicySpec
 from torchnav.policy.backbones import backbone, load_backbone_weights
 from torchnav.policy.beta import IndependentBeta
-from torchnav.policy.candidate_goal import CandidateGoal
 from torchnav.policy.checkpoint import load_actor_critic, save_atomic
-from torchnav.policy.frontier_bandit import bandit_batch, bandit_curve, right_probability
 from torchnav.policy.frontier_candidates import FrontierCandidates
 from torchnav.policy.map_encoder import MapEncoder
-from torchnav.policy.policy_env import policy_env
 from torchnav.policy.ppo_update import PPOSettings, PPOUpdate
 from torchnav.policy.sigmoid_gaussian import IndependentSigmoidGaussian
 from torchnav.rewards import ObjectNavReward
@@ -31,7 +31,7 @@ SMALL = dict(network="semexp", pool=1)
 def env_and_policy(request):
     action, dist = request.param
     spec = PolicySpec(action=action, goal_distribution=dist, **SMALL)
-    env = policy_env(spec, "val_mini", num_envs=3, macro_steps=2)
+    env = policy_env(spec, NavigationOptions("val_mini", num_envs=3, macro_steps=2))
     torch.manual_seed(0)
     return env, ActorCritic(spec)
 
@@ -175,7 +175,7 @@ def test_reward_type2_and_unreachable_progress():
 
 def test_env_reward_counts_explored_area_gain():
     spec = PolicySpec(**SMALL)
-    env = policy_env(spec, "val_mini", num_envs=2, macro_steps=3, reward="type2",
+    env = policy_env(spec, NavigationOptions("val_mini", num_envs=2, macro_steps=3), "type2",
                      reward_options=dict(exploration=1.0, success=0.0, step_penalty=0.0))
     td = env.reset()
     td = env.step(ActorCritic(spec).act(td))

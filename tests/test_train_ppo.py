@@ -1,6 +1,5 @@
 """recipes/train_ppo.py: experiment configs, resume, and evaluating the trained policy."""
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -10,11 +9,11 @@ from hydra import compose, initialize_config_dir
 from hydra.errors import MissingConfigException
 
 from torchnav import keys
+from torchnav.chains import NavigationOptions, policy_env, policy_spec
+from torchnav.evaluation import evaluate
 from torchnav.policy.actor_critic import ActorCritic
-from torchnav.policy.config_objects import policy_spec
 from torchnav.policy.learning_curve import read_scalars
-from torchnav.policy.policy_env import policy_env
-from torchnav.policy.trainer import PPOTrainer, episode_stats
+from torchnav.training import PPOTrainer, episode_stats
 
 ROOT = Path(__file__).resolve().parents[1]
 EXPERIMENTS = sorted(p.stem for p in (ROOT / "conf" / "experiment").glob("*.yaml"))
@@ -48,13 +47,24 @@ def test_experiment_composes_and_builds_its_chain(name, store):
         assert cfg.train.ppo.clip == 0.001
     if name.startswith("testtime_"):
         assert cfg.enhance.name == name.split("_", 2)[2]
-    env = policy_env(spec, "val_mini", 1, cfg.reward.kind, macro_steps=2, store=store,
-                     untrap=cfg.enhance.untrap, dynamic_goal=cfg.enhance.dynamic_goal,
-                     remapping=cfg.enhance.remapping)
+    options = NavigationOptions("val_mini", 1, macro_steps=2, untrap=cfg.enhance.untrap,
+                                dynamic_goal=cfg.enhance.dynamic_goal,
+                                remapping=cfg.enhance.remapping)
+    env = policy_env(spec, options, cfg.reward.kind, store=store)
     torch.manual_seed(0)
     td = ActorCritic(spec).act(env.reset())
     assert env.full_action_spec[spec.action_key].is_in(td[spec.action_key])
     assert env.step(td)["next", "reward"].shape == (1, 1)
+
+
+def test_the_study_experiment_composes_from_its_config_dir():
+    study = ROOT / "studies" / "ppo_proof_of_learning" / "conf"
+    cfg = _cfg("experiment=proof_of_learning_beta_free", f"hydra.searchpath=[file://{study}]")
+    spec = policy_spec(cfg)
+    assert (spec.network, spec.obs, spec.goal_distribution) == ("semexp", "compressed",
+                                                                  "beta_free")
+    assert (cfg.train.total_frames, cfg.train.ppo.lr, cfg.train.enhance.untrap) == (8000, 2.5e-3,
+                                                                                   False)
 
 
 def test_unknown_experiment_names_the_group():
@@ -80,12 +90,12 @@ def test_episode_stats_count_each_envs_first_episode():
 
 def test_training_envs_run_train_enhance_and_evaluations_enhance(tmp_path, store,
                                                                  monkeypatch):
-    import torchnav.policy.trainer as trainer
+    import torchnav.training as trainer
     made = []
 
-    def recording_env(spec, split, *args, **kwargs):
-        made.append((split, kwargs["untrap"], kwargs["dynamic_goal"], kwargs["remapping"]))
-        return policy_env(spec, split, *args, **kwargs)
+    def recording_env(spec, options, *args, **kwargs):
+        made.append((options.split, options.untrap, options.dynamic_goal, options.remapping))
+        return policy_env(spec, options, *args, **kwargs)
 
     monkeypatch.setattr(trainer, "policy_env", recording_env)
     run = PPOTrainer(_cfg(*TINY, "enhance=all", f"out_dir={tmp_path}"), store)
@@ -126,22 +136,19 @@ def test_trained_policy_evaluates_with_the_evaluate_recipe(tmp_path, store):
     out = tmp_path / "run"
     PPOTrainer(_cfg(*TINY, "action=discrete", "train.total_frames=4", f"out_dir={out}"),
                store).run()
-    spec = importlib.util.spec_from_file_location("evaluate", ROOT / "recipes" / "evaluate.py")
-    evaluate = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(evaluate)
     cfg = _cfg("policy=rl", f"policy.checkpoint={out / 'policy.pt'}", f"out_dir={tmp_path}/ev",
                "progress=false", "eval.num_envs=2", "eval.num_episodes=2", "eval.max_steps=20",
                "eval.macro_steps=5", name="evaluate")
-    report = evaluate.evaluate(cfg, store)
+    report = evaluate(cfg, store).report
     assert "rl / gt / m240 / all / val_mini | 2 |" in report
     rows = [json.loads(x) for x in (tmp_path / "ev" / "episodes.jsonl").read_text().split("\n")
             if x]
     assert len(rows) == 2
     with pytest.raises(ValueError, match="policy.checkpoint"):
-        evaluate.evaluate(_cfg("policy=rl", f"out_dir={tmp_path}/ev2", name="evaluate"), store)
+        evaluate(_cfg("policy=rl", f"out_dir={tmp_path}/ev2", name="evaluate"), store)
     with pytest.raises(ValueError, match="map_size"):
-        evaluate.evaluate(_cfg("policy=rl", f"policy.checkpoint={out / 'policy.pt'}",
-                               "mapping=m480", f"out_dir={tmp_path}/ev3", name="evaluate"), store)
+        evaluate(_cfg("policy=rl", f"policy.checkpoint={out / 'policy.pt'}", "mapping=m480",
+                      f"out_dir={tmp_path}/ev3", name="evaluate"), store)
 
 
 def test_two_workers_train_and_log(tmp_path):

@@ -32,6 +32,8 @@ GLOBAL_MAP = "global_map"  # (4, M, M) uint8: first 4 channels of the 2M global 
 STAIR_MAP = "stair_map"  # (M, M) uint8: stair obstacles near the agent (augmentation on)
 EXPLORED_AREA = "explored_area"  # () float32 m^2: explored cells of the full global map
 HEIGHT_MAP = "height_map"  # (2, M, M) float32 m: max height, local window and pooled global
+# written by RemappingMask, read by SemanticMap
+MAP_CLEARED = "map_cleared"  # () bool: start a fresh map this step (the agent stayed on stairs)
 # written by MapObservation
 MAP_STD = "map_std"  # (24, M, M) float32: local 4 + pooled global 4 + 16 semantic
 MAP_RGB = "map_rgb"  # (3, M, M) uint8: the compressed map as one RGB image
@@ -41,6 +43,8 @@ GLOBAL_MAP_ORIGIN = "global_map_origin"  # (2,) float32: ... of the global map's
 # written by the navigation stage
 GOAL = "goal"  # (2,) float32 in [0, 1]^2: long-term goal as (row, col) fraction of local_map
 GOAL_WORLD = "goal_world"  # (2,) float32: the long-term goal in world x, y (m)
+PLAN_GOAL_CELLS = "plan_goal_cells"  # (M, M) bool: the planner's goal cells (expose_plan)
+PLAN_FIELD = "plan_field"  # (M, M) float32: its distance field (m) to them (expose_plan)
 GOAL_DISTANCE = "goal_distance"  # () float32: planner's map distance (m) to its goal, inf
 MACRO_STEPS = "macro_steps"  # () int64: low-level steps executed in the last macro step
 # written by the policy stage

@@ -41,14 +41,13 @@ from torchrl.weight_update import SharedMemWeightSyncScheme
 from tqdm import tqdm
 
 from torchnav import keys
-from torchnav.eval.metrics import episode_metrics, summarize
+from torchnav.chains import NavigationOptions, navigation_options, policy_env, policy_spec
+from torchnav.eval.metrics import episode_metrics, spl, summarize
 from torchnav.eval.results_store import config_diff
 from torchnav.eval.runner import objectnav_env, run_episodes, traces
 from torchnav.policy.actor_critic import ActorCritic
 from torchnav.policy.checkpoint import read_checkpoint, rng_state, save_atomic, set_rng_state
-from torchnav.policy.config_objects import navigation_options, policy_spec
 from torchnav.policy.learning_curve import prune_scalars, write_learning_curve
-from torchnav.policy.policy_env import policy_env
 from torchnav.policy.ppo_update import PPOSettings, PPOUpdate
 from torchnav.sim.scene_store import SceneStore
 
@@ -71,21 +70,23 @@ def episode_stats(batch: TensorDictBase) -> dict[str, float]:
     n = int(first.sum())
     if not n:
         return {"episodes": 0.0}
-    s = nxt[keys.SUCCESS][first].float()
+    s = nxt[keys.SUCCESS][first]
     ell, p = nxt[keys.START_DISTANCE][first], nxt[keys.PATH_LENGTH][first]
-    spl = s * ell / torch.maximum(p, ell).clamp_min(1e-6)
-    return {"episodes": float(n), "sr": float(s.mean()), "spl": float(spl.mean())}
+    return {"episodes": float(n), "sr": float(s.float().mean()),
+            "spl": float(spl(s, ell, p).mean())}
 
 
-def training_env_options(cfg: DictConfig) -> dict:
-    """Return the :func:`policy_env` keyword arguments (all but the spec and the env count)
-    of the envs PPO trains in: ``train``'s split, houses, steps and strategies
-    (``train.enhance``), and ``cfg``'s reward and perception."""
+def training_env_options(cfg: DictConfig) -> tuple[NavigationOptions, dict]:
+    """Return the navigation options of one worker's envs PPO trains in (``train``'s
+    split, houses, env count, steps and strategies ``train.enhance``; ``cfg``'s
+    perception) and the :func:`~torchnav.chains.policy_env` reward keyword arguments."""
     t = cfg.train
-    return dict(split=t.split, reward=cfg.reward.kind,
-                reward_options=OmegaConf.to_container(cfg.reward.coefficients),
-                num_scenes=t.num_scenes, compile=t.compile,
-                **navigation_options(cfg, t.macro_steps, t.max_steps, enhance=t.enhance))
+    options = navigation_options(cfg, t.split, t.num_envs // t.workers, t.macro_steps,
+                                 t.max_steps, enhance=t.enhance, num_scenes=t.num_scenes,
+                                 compile=t.compile)
+    reward = dict(reward=cfg.reward.kind,
+                  reward_options=OmegaConf.to_container(cfg.reward.coefficients))
+    return options, reward
 
 
 class PPOTrainer:
@@ -154,8 +155,8 @@ class PPOTrainer:
     # ------------------------------------------------------------------ pieces
     def _collector(self):
         t, cfg = self.cfg.train, self.cfg
-        make_env = functools.partial(policy_env, self.spec, num_envs=t.num_envs // t.workers,
-                                     **training_env_options(cfg))
+        options, reward = training_env_options(cfg)
+        make_env = functools.partial(policy_env, self.spec, options, **reward)
         common = dict(frames_per_batch=self.frames_per_batch, total_frames=-1,
                       reset_at_each_iter=True, auto_register_policy_transforms=False)
         if t.workers == 1:
@@ -169,9 +170,9 @@ class PPOTrainer:
 
     def _eval_env(self):
         t = self.cfg.train
-        return policy_env(self.spec, t.eval_split, t.eval_num_envs, self.cfg.reward.kind,
-                          store=self.store, compile=t.compile,
-                          **navigation_options(self.cfg, t.macro_steps, t.max_steps))
+        options = navigation_options(self.cfg, t.eval_split, t.eval_num_envs, t.macro_steps,
+                                     t.max_steps, compile=t.compile)
+        return policy_env(self.spec, options, self.cfg.reward.kind, store=self.store)
 
     def evaluate(self, env) -> dict[str, float]:
         """Return SR / SPL (and the rest) of the current policy on the eval episodes."""

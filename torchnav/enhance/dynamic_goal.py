@@ -26,45 +26,55 @@ import math
 
 import torch
 from tensordict import TensorDictBase
-from torchrl.envs.transforms import Transform
 
 from torchnav import keys
 from torchnav.reset_mask import reset_mask
+from torchnav.stateful import StatefulTransform
 
 
-class DynamicGoalSelection(Transform):
-    """Goal collector with reached/unreachable switching; see the module doc."""
+class DynamicGoalSelection(StatefulTransform):
+    """Goal collector with reached/unreachable switching; see the module doc.
+
+    Args:
+        reached: planner distance (m) below which the current goal counts as reached.
+        unreachable: planner distance (m) above which the goal counts as unreachable
+            (infinite distances always do).
+        patience: consecutive unreachable low-level steps before switching.
+
+    Per-env state (buffers): ``goal`` (B, 2) the goal handed to the planner, ``held``
+    (B,) whether one is held, ``unreachable_steps`` (B,) its unreachable steps in a row.
+    """
 
     def __init__(self, reached: float = 0.5, unreachable: float = math.inf, patience: int = 10):
         if patience < 1 or reached < 0:
             raise ValueError(f"patience={patience} must be >= 1 and reached={reached} >= 0")
         super().__init__(in_keys_inv=[keys.GOAL_WORLD], out_keys_inv=[keys.GOAL_WORLD])
         self.reached, self.unreachable, self.patience = reached, unreachable, patience
-        self.state: dict[str, torch.Tensor] = {}
+        for name in ("goal", "held", "unreachable_steps"):
+            self.register_buffer(name, None)
 
     def _ensure(self, b: int, device) -> None:
-        if not self.state or self.state["held"].shape[0] != b:
-            self.state = {"goal": torch.zeros(b, 2, device=device),
-                          "held": torch.zeros(b, dtype=torch.bool, device=device),
-                          "bad": torch.zeros(b, dtype=torch.long, device=device)}
+        if self.held is None or self.held.shape[0] != b:
+            self.goal = torch.zeros(b, 2, device=device)
+            self.held = torch.zeros(b, dtype=torch.bool, device=device)
+            self.unreachable_steps = torch.zeros(b, dtype=torch.long, device=device)
 
     def _inv_call(self, td: TensorDictBase) -> TensorDictBase:
         proposal = td[keys.GOAL_WORLD]
         self._ensure(proposal.shape[0], proposal.device)
-        s = self.state
         d = td.get(keys.GOAL_DISTANCE, torch.full(proposal.shape[:1], math.inf,
                                                   device=proposal.device)).reshape(-1)
         bad = ~torch.isfinite(d) | (d > self.unreachable)
-        s["bad"] = torch.where(bad & s["held"], s["bad"] + 1, 0)
-        switch = ~s["held"] | (d < self.reached) | (s["bad"] >= self.patience)
-        s["goal"] = torch.where(switch[:, None], proposal, s["goal"])
-        s["bad"] = torch.where(switch, 0, s["bad"])
-        s["held"] = torch.ones_like(s["held"])
-        return td.set(keys.GOAL_WORLD, s["goal"].clone())
+        steps = torch.where(bad & self.held, self.unreachable_steps + 1, 0)
+        switch = ~self.held | (d < self.reached) | (steps >= self.patience)
+        self.goal = torch.where(switch[:, None], proposal, self.goal)
+        self.unreachable_steps = torch.where(switch, 0, steps)
+        self.held = torch.ones_like(self.held)
+        return td.set(keys.GOAL_WORLD, self.goal.clone())
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase
                ) -> TensorDictBase:
         b = tensordict_reset.batch_size[0]
         self._ensure(b, tensordict_reset.device)
-        self.state["held"] &= ~reset_mask(tensordict, tensordict_reset)
+        self.held &= ~reset_mask(tensordict, tensordict_reset)
         return tensordict_reset

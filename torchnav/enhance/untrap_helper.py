@@ -25,49 +25,58 @@ import math
 
 import torch
 from tensordict import TensorDictBase
-from torchrl.envs.transforms import Transform
 
 from torchnav import keys
 from torchnav.reset_mask import reset_mask
 from torchnav.sim.env import FORWARD, LEFT, RIGHT, STOP
+from torchnav.stateful import StatefulTransform
 
 
-class UntrapHelper(Transform):
-    """Stubborn's untrap rule as an inverse action transform; see the module doc."""
+class UntrapHelper(StatefulTransform):
+    """Stubborn's untrap rule as an inverse action transform; see the module doc.
+
+    Args:
+        block_threshold: blocked forward moves in a row that make a trap event.
+        collision_threshold: a forward move advancing less than this (m) is blocked.
+
+    Per-env state (buffers): ``count`` (B,) blocked forward moves in a row, ``turn``
+    (B,) the escape turn of the current trap event, ``last_action`` (B,) the action
+    executed last, ``last_pose`` (B, 3) the pose before it (NaN after a reset).
+    """
 
     def __init__(self, block_threshold: int = 10, collision_threshold: float = 0.20):
         if block_threshold < 1:
             raise ValueError(f"block_threshold={block_threshold} must be >= 1")
         super().__init__(in_keys_inv=[keys.ACTION], out_keys_inv=[keys.ACTION])
         self.block_threshold, self.collision_threshold = block_threshold, collision_threshold
-        self.state: dict[str, torch.Tensor] = {}
+        for name in ("count", "turn", "last_action", "last_pose"):
+            self.register_buffer(name, None)
 
     def _ensure(self, b: int, device) -> None:
-        if not self.state or self.state["count"].shape[0] != b:
-            self.state = {"count": torch.zeros(b, dtype=torch.long, device=device),
-                          "turn": torch.full((b,), RIGHT, dtype=torch.long, device=device),
-                          "last_action": torch.zeros(b, dtype=torch.long, device=device),
-                          "last_pose": torch.full((b, 3), math.nan, device=device)}
+        if self.count is None or self.count.shape[0] != b:
+            self.count = torch.zeros(b, dtype=torch.long, device=device)
+            self.turn = torch.full((b,), RIGHT, dtype=torch.long, device=device)
+            self.last_action = torch.zeros(b, dtype=torch.long, device=device)
+            self.last_pose = torch.full((b, 3), math.nan, device=device)
 
     def _inv_call(self, td: TensorDictBase) -> TensorDictBase:
         pose, action = td[keys.POSE], td[keys.ACTION].reshape(-1)
         self._ensure(pose.shape[0], pose.device)
-        s = self.state
-        tried = (s["last_action"] == FORWARD) & torch.isfinite(s["last_pose"][:, 0])
-        moved = (pose[:, :2] - s["last_pose"][:, :2]).norm(dim=-1) >= self.collision_threshold
-        count = torch.where(tried & ~moved, s["count"] + 1,
-                            torch.where(tried & moved, 0, s["count"]))
-        event = (count == self.block_threshold) & (s["count"] < self.block_threshold)
-        s["turn"] = torch.where(event, LEFT + RIGHT - s["turn"], s["turn"])
-        s["count"] = count
+        tried = (self.last_action == FORWARD) & torch.isfinite(self.last_pose[:, 0])
+        moved = (pose[:, :2] - self.last_pose[:, :2]).norm(dim=-1) >= self.collision_threshold
+        count = torch.where(tried & ~moved, self.count + 1,
+                            torch.where(tried & moved, 0, self.count))
+        event = (count == self.block_threshold) & (self.count < self.block_threshold)
+        self.turn = torch.where(event, LEFT + RIGHT - self.turn, self.turn)
+        self.count = count
         trapped = (count >= self.block_threshold) & (action != STOP)
-        escape = torch.where(s["last_action"] == FORWARD, s["turn"], FORWARD)
-        s["last_pose"] = pose.clone()
+        escape = torch.where(self.last_action == FORWARD, self.turn, FORWARD)
+        self.last_pose = pose.clone()
         return td.set(keys.ACTION, torch.where(trapped, escape, action).view_as(td[keys.ACTION]))
 
     def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase
               ) -> TensorDictBase:
-        self.state["last_action"] = tensordict[keys.ACTION].reshape(-1).clone()
+        self.last_action = tensordict[keys.ACTION].reshape(-1).clone()
         return next_tensordict
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase
@@ -75,8 +84,7 @@ class UntrapHelper(Transform):
         pose = tensordict_reset[keys.POSE]
         self._ensure(pose.shape[0], pose.device)
         mask = reset_mask(tensordict, tensordict_reset)
-        s = self.state
-        s["count"] = torch.where(mask, 0, s["count"])
-        s["last_action"] = torch.where(mask, STOP, s["last_action"])
-        s["last_pose"] = torch.where(mask[:, None], math.nan, s["last_pose"])
+        self.count = torch.where(mask, 0, self.count)
+        self.last_action = torch.where(mask, STOP, self.last_action)
+        self.last_pose = torch.where(mask[:, None], math.nan, self.last_pose)
         return tensordict_reset

@@ -36,6 +36,7 @@ __all__ = [
     "EpisodeTrace",
     "dynamic_step_limit",
     "episode_metrics",
+    "spl",
     "summarize",
     "METRIC_NAMES",
 ]
@@ -110,6 +111,9 @@ def _check_values(name: str, value: torch.Tensor) -> None:
 class EpisodeTrace:
     """One run per episode, padded to a common length ``T+1``.
 
+    The constructor only validates (it raises ``ValueError`` naming the bad field); use
+    :meth:`from_sequences` to build a trace from ragged per-episode lists.
+
     Attributes:
         distance: ``(E, T+1)`` float. Geodesic distance to the success region after step
             ``t``; index 0 is the start, before any action. Padded after the episode's end
@@ -123,10 +127,7 @@ class EpisodeTrace:
         geodesic_start: ``(E,)`` float. Initial geodesic distance ``D``, the SPL reference
             length ``l``.
 
-    The constructor only validates (it raises ``ValueError`` naming the bad field); use
-    :meth:`from_sequences` to build a trace from ragged per-episode lists.
-
-    Example:
+    Examples:
         >>> trace = EpisodeTrace(
         ...     distance=torch.tensor([[2.0, 1.0, 1.0]]),
         ...     path_length=torch.tensor([[0.0, 1.0, 1.0]]),
@@ -349,14 +350,23 @@ def _cut_at(trace: EpisodeTrace, limit: torch.Tensor) -> dict[str, torch.Tensor]
     dist = trace.distance.gather(1, last).squeeze(1)
     path = trace.path_length.gather(1, last).squeeze(1)
     success = trace.success & ~over
+    return {"success": success, "spl": spl(success, trace.geodesic_start, path), "dts": dist}
 
-    dtype = torch.promote_types(path.dtype, trace.geodesic_start.dtype)
-    ref = trace.geodesic_start.to(dtype)
+
+def spl(success: torch.Tensor, shortest: torch.Tensor, path: torch.Tensor) -> torch.Tensor:
+    """Return per-episode SPL ``S * l / max(p, l)`` (E,) of success ``S``, shortest
+    distance ``l`` and path length ``p``; ``l = p = 0`` (a start inside the success
+    region) counts as efficient.
+
+    >>> spl(torch.tensor([True, True, False]), torch.tensor([2.0, 0.0, 1.0]),
+    ...     torch.tensor([4.0, 0.0, 1.0])).tolist()
+    [0.5, 1.0, 0.0]
+    """
+    dtype = torch.promote_types(path.dtype, shortest.dtype)
+    ref = shortest.to(dtype)
     denom = torch.maximum(path.to(dtype), ref)
-    # l = p = 0 is a degenerate episode (start inside the region): count it as efficient.
     ratio = torch.where(denom > 0, ref / denom.clamp(min=torch.finfo(dtype).tiny), 1.0)
-    spl = torch.where(success, ratio, torch.zeros_like(ratio))
-    return {"success": success, "spl": spl, "dts": dist}
+    return torch.where(success, ratio, torch.zeros_like(ratio))
 
 
 def episode_metrics(

@@ -20,12 +20,13 @@ from dataclasses import dataclass
 
 import torch
 from tensordict import TensorDictBase
-from torchrl.envs import Compose, TransformedEnv
+from torchrl.envs import TransformedEnv
 from tqdm import tqdm
 
 from torchnav import keys
+from torchnav.env_layers import env_layers, transforms_of
 from torchnav.eval.failures import failure_mode
-from torchnav.eval.metrics import EpisodeTrace
+from torchnav.eval.metrics import EpisodeTrace, episode_metrics
 from torchnav.eval.trace_recorder import TraceRecorder
 from torchnav.sim.env import ObjectNavEnv
 
@@ -56,6 +57,17 @@ class EpisodeRecord:
         return failure_mode(self.success, self.stopped, self.wrong_floor, self.goal_seen,
                             self.path_length)
 
+    def as_row(self) -> dict:
+        """Return the JSON record of the episode: ids, category, distance, steps, path
+        length, failure mode and its metrics (SR, SPL, DTS and the D- variants)."""
+        per = episode_metrics(traces([self]))
+        row = {"episode_index": self.episode_index, "episode_id": self.episode_id,
+               "scene_id": self.scene_id, "category": self.object_category,
+               "geodesic_distance": self.geodesic_distance, "steps": self.num_steps,
+               "path_length": float(self.path_length[-1]), "failure": self.failure}
+        row.update({k: float(v[0]) for k, v in per.items()})
+        return row
+
 
 def traces(records: list[EpisodeRecord]) -> EpisodeTrace:
     """Return the padded :class:`EpisodeTrace` of a list of records."""
@@ -64,27 +76,16 @@ def traces(records: list[EpisodeRecord]) -> EpisodeTrace:
         [r.success for r in records], [r.geodesic_distance for r in records])
 
 
-def _layers(env) -> Iterator[object]:
-    """Yield the env, then each env it wraps (TransformedEnv, MacroStep), outermost first."""
-    while env is not None:
-        yield env
-        env = getattr(env, "base_env", None) if isinstance(env, TransformedEnv) else \
-            getattr(env, "env", None)
-
-
 def objectnav_env(env) -> ObjectNavEnv:
     """Return the ObjectNavEnv at the bottom of a chain."""
-    return [e for e in _layers(env) if isinstance(e, ObjectNavEnv)][0]
+    return [e for e in env_layers(env) if isinstance(e, ObjectNavEnv)][0]
 
 
 def _recorder(env) -> tuple[object, TraceRecorder]:
-    for layer in _layers(env):
-        chain = getattr(layer, "transform", None)
-        items = list(chain) if isinstance(chain, Compose) else [chain]
-        found = [t for t in items if isinstance(t, TraceRecorder)]
-        if found:
-            return env, found[0]
-    rec = TraceRecorder()
+    found = transforms_of(env, TraceRecorder)
+    if found:
+        return env, found[0]
+    rec = TraceRecorder(objectnav_env(env).max_steps)
     return TransformedEnv(env, rec), rec
 
 

@@ -8,7 +8,7 @@ metrics even though it only sees every 25th step. No Python work per env and ste
 
 >>> from torchrl.envs import TransformedEnv
 >>> from torchnav.sim.env import ObjectNavEnv
->>> rec = TraceRecorder()
+>>> rec = TraceRecorder(max_steps=10)
 >>> env = TransformedEnv(ObjectNavEnv("val_mini", max_steps=10), rec)
 >>> _ = env.rollout(3)
 >>> rec.path.shape, bool(rec.distance[0, 0] > 0)
@@ -19,25 +19,35 @@ from __future__ import annotations
 
 import torch
 from tensordict import TensorDictBase
-from torchrl.envs.transforms import Transform
 
 from torchnav import keys
 from torchnav.categories import GOAL_CATEGORIES
+from torchnav.map_channels import category_channel
 from torchnav.reset_mask import reset_mask
+from torchnav.stateful import StatefulTransform
 
 
-class TraceRecorder(Transform):
-    """Record distance and path length per step, and whether the goal was mapped."""
+class TraceRecorder(StatefulTransform):
+    """Record distance and path length per step, and whether the goal was mapped.
 
-    def __init__(self):
+    Args:
+        max_steps: the env's episode step limit; traces hold ``max_steps + 1`` entries.
+
+    Its state (buffers, allocated on the first reset): ``distance`` and ``path`` (B,
+    max_steps + 1), the trace so far of the episode each env is running, and ``seen``
+    (B,) whether its goal category has reached the map.
+    """
+
+    def __init__(self, max_steps: int = 500):
+        if max_steps < 1:
+            raise ValueError(f"max_steps={max_steps} must be >= 1")
         super().__init__(in_keys=[keys.DISTANCE_TO_GOAL, keys.PATH_LENGTH], out_keys=[])
-        self.distance: torch.Tensor | None = None
-        self.path: torch.Tensor | None = None
-        self.seen: torch.Tensor | None = None
+        self.max_steps = max_steps
+        for name in ("distance", "path", "seen"):
+            self.register_buffer(name, None)
 
     def _record(self, td: TensorDictBase, mask: torch.Tensor | None) -> None:
-        base = self.container.base_env
-        b, t_max = base.batch_size[0], base.max_steps + 1
+        b, t_max = td.batch_size[0], self.max_steps + 1
         dev = td.device
         if self.distance is None or self.distance.shape != (b, t_max):
             self.distance = torch.zeros(b, t_max, device=dev)
@@ -51,7 +61,7 @@ class TraceRecorder(Transform):
         self.path[rows, steps] = td[keys.PATH_LENGTH]
         if keys.LOCAL_MAP in td:
             ids = torch.tensor(GOAL_CATEGORIES, device=dev)[td[keys.GOAL_CATEGORY]]
-            cat = td[keys.LOCAL_MAP][rows, 4 + ids]
+            cat = td[keys.LOCAL_MAP][rows, category_channel(ids)]
             self.seen |= cat.flatten(1).amax(1) > 0
 
     def _call(self, next_td: TensorDictBase) -> TensorDictBase:

@@ -6,16 +6,6 @@ window, picks a random first corner and a random turning sense. It then keeps a 
 until the agent is within ``reach`` metres of it or ``patience`` high-level steps have
 passed, and moves on to the next. The goal is the corner's position in the current
 local map (clamped into it), as a (row, col) fraction.
-
->>> import torch
->>> from tensordict import TensorDict
->>> pol = CornerGoal(map_size=240, seed=0)
->>> td = TensorDict({"pose": torch.tensor([[6.0, 6.0, 0.0]]),
-...                  "local_map_origin": torch.zeros(1, 2),
-...                  "episode_index": torch.tensor([0]), "episode_steps": torch.tensor([0])}, [1])
->>> g = pol(td)["goal"][0]
->>> bool(((g < 0.3) | (g > 0.7)).all())  # near a corner of the window
-True
 """
 
 from __future__ import annotations
@@ -31,7 +21,33 @@ _CORNERS = ((1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0))  # counter-clock
 
 
 class CornerGoal(TensorDictModuleBase):
-    """Corner-rotation goal policy; see the module doc."""
+    """Corner-rotation goal policy; see the module doc.
+
+    Args:
+        map_size: side of the local map, cells.
+        resolution: metres per local-map cell.
+        margin: cells between the window's edge and its (unjittered) corners.
+        jitter: each corner is pulled toward the start by up to this fraction of its
+            offset (per coordinate, seeded per episode).
+        reach: metres from the corner at which the agent moves on to the next.
+        patience: high-level steps after which the next corner is taken anyway.
+        seed: seed of the corners' jitter, first corner and turning sense.
+
+    Per-env state (buffers, sized on the first call): ``corners`` (B, 4, 2) world x, y of
+    the episode's corners, ``current`` (B,) the corner it heads for, ``sense`` (B,) its
+    turning sense (1 or 3 corners per step), ``held_steps`` (B,) goal steps on it so far.
+
+    Examples:
+        >>> from tensordict import TensorDict
+        >>> pol = CornerGoal(map_size=240, seed=0)
+        >>> td = TensorDict({"pose": torch.tensor([[6.0, 6.0, 0.0]]),
+        ...                  "local_map_origin": torch.zeros(1, 2),
+        ...                  "episode_index": torch.tensor([0]),
+        ...                  "episode_steps": torch.tensor([0])}, [1])
+        >>> g = pol(td)["goal"][0]
+        >>> bool(((g < 0.3) | (g > 0.7)).all())  # near a corner of the window
+        True
+    """
 
     def __init__(self, map_size: int = 240, resolution: float = 0.05, margin: int = 10,
                  jitter: float = 0.1, reach: float = 1.0, patience: int = 8, seed: int = 0):
@@ -40,37 +56,36 @@ class CornerGoal(TensorDictModuleBase):
         self.out_keys = [keys.GOAL]
         self.m, self.res, self.margin = map_size, resolution, margin
         self.jitter, self.reach, self.patience, self.seed = jitter, reach, patience, seed
-        self.state: dict[str, torch.Tensor] = {}
+        for name in ("corners", "current", "sense", "held_steps"):
+            self.register_buffer(name, None)
 
     def _start(self, td: TensorDictBase, new: torch.Tensor) -> None:
         b, dev = new.shape[0], new.device
-        if not self.state or self.state["corner"].shape[0] != b:
-            self.state = {"corners": torch.zeros(b, 4, 2, device=dev),
-                          "corner": torch.zeros(b, dtype=torch.long, device=dev),
-                          "sense": torch.ones(b, dtype=torch.long, device=dev),
-                          "held": torch.zeros(b, dtype=torch.long, device=dev)}
+        if self.current is None or self.current.shape[0] != b:
+            self.corners = torch.zeros(b, 4, 2, device=dev)
+            self.current = torch.zeros(b, dtype=torch.long, device=dev)
+            self.sense = torch.ones(b, dtype=torch.long, device=dev)
+            self.held_steps = torch.zeros(b, dtype=torch.long, device=dev)
             new = torch.ones_like(new)
         u = hashed_uniform(self.seed, td[keys.EPISODE_INDEX], torch.zeros_like(new, dtype=
                                                                              torch.long), 10)
         half = (self.m / 2 - self.margin) * self.res
         base = torch.tensor(_CORNERS, device=dev) * half
         corners = td[keys.POSE][:, None, :2] + base * (1 - self.jitter * u[:, :8].view(b, 4, 2))
-        s = self.state
-        s["corners"] = torch.where(new[:, None, None], corners, s["corners"])
-        s["corner"] = torch.where(new, (u[:, 8] * 4).long().clamp_max(3), s["corner"])
-        s["sense"] = torch.where(new, torch.where(u[:, 9] < 0.5, 1, 3), s["sense"])
-        s["held"] = torch.where(new, 0, s["held"])
+        self.corners = torch.where(new[:, None, None], corners, self.corners)
+        self.current = torch.where(new, (u[:, 8] * 4).long().clamp_max(3), self.current)
+        self.sense = torch.where(new, torch.where(u[:, 9] < 0.5, 1, 3), self.sense)
+        self.held_steps = torch.where(new, 0, self.held_steps)
 
     def forward(self, td: TensorDictBase) -> TensorDictBase:
         new = td[keys.EPISODE_STEPS].reshape(-1) == 0
         self._start(td, new)
-        s = self.state
         rows = torch.arange(new.shape[0], device=new.device)
-        target = s["corners"][rows, s["corner"]]
+        target = self.corners[rows, self.current]
         near = (target - td[keys.POSE][:, :2]).norm(dim=-1) < self.reach
-        advance = ~new & (near | (s["held"] >= self.patience))
-        s["corner"] = torch.where(advance, (s["corner"] + s["sense"]) % 4, s["corner"])
-        s["held"] = torch.where(advance, 0, s["held"] + 1)
-        target = s["corners"][rows, s["corner"]]
+        advance = ~new & (near | (self.held_steps >= self.patience))
+        self.current = torch.where(advance, (self.current + self.sense) % 4, self.current)
+        self.held_steps = torch.where(advance, 0, self.held_steps + 1)
+        target = self.corners[rows, self.current]
         frac = ((target - td[keys.MAP_ORIGIN]) / (self.m * self.res)).flip(-1)
         return td.set(keys.GOAL, frac.clamp(0.0, 1.0))

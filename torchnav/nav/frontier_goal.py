@@ -15,17 +15,6 @@ a wall) the goal is ``fallback`` metres behind the agent.
 
 Labelling uses scipy.ndimage on the CPU, once per high-level step for the whole batch
 (the envs are planes of one 3-D array that are not connected to each other).
-
->>> import torch
->>> from tensordict import TensorDict
->>> gm = torch.zeros(1, 4, 40, 40, dtype=torch.uint8)
->>> gm[0, 1, 10:30, 5:20] = 1  # explored free block (10 cm cells): its frontier is its edge
->>> td = TensorDict({"global_map": gm, "global_map_origin": torch.zeros(1, 2),
-...                  "local_map_origin": torch.zeros(1, 2),
-...                  "pose": torch.tensor([[1.2, 2.0, 0.0]])}, [1])
->>> goal = FrontierGoal(map_size=40, band=(0.0, 100.0))(td)["goal"][0]  # a 2 m window
->>> [round(v, 3) for v in goal.tolist()]  # the edge cell nearest the block's centre
-[0.975, 0.275]
 """
 
 from __future__ import annotations
@@ -40,8 +29,8 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
 from torchnav import keys
+from torchnav.map_channels import EXPLORED, OBSTACLE
 from torchnav.nav.dilation import disk_dilation
-from torchnav.perception.semantic_map import EXPLORED, OBSTACLE
 
 SELECTIONS = ("default", "nearest", "farthest")
 _PLANE4 = np.array([[[0, 0, 0], [0, 0, 0], [0, 0, 0]],
@@ -84,7 +73,27 @@ def frontier_map(local_map: torch.Tensor, obstacle_dilation: int = 2) -> torch.T
 
 
 class FrontierClusters(NamedTuple):
-    """Frontier clusters of a batch, one entry per label (label 0 is no cluster)."""
+    """Frontier clusters of a batch, one entry per label (label 0 is no cluster).
+
+    Attributes:
+        plane: (n + 1,) int64 env (batch index) of each label.
+        size: (n + 1,) float64 frontier cells of each cluster.
+        dist: (n + 1,) metres from the agent to the cluster's centroid.
+        ok: (n + 1,) bool, a candidate: more than ``min_cells`` cells, centroid inside
+            the band.
+        cell: (n + 1, 2) int64 (row, col) in the pooled global map of the cluster cell
+            nearest its centroid.
+
+    Examples:
+        >>> from tensordict import TensorDict
+        >>> gm = torch.zeros(1, 4, 40, 40, dtype=torch.uint8)
+        >>> gm[0, 1, 10:30, 5:20] = 1  # one explored block: a single frontier ring
+        >>> td = TensorDict({"global_map": gm, "global_map_origin": torch.zeros(1, 2),
+        ...                  "pose": torch.tensor([[1.2, 2.0, 0.0]])}, [1])
+        >>> c = frontier_clusters(td, band=(0.0, 100.0))
+        >>> c.ok.tolist(), int(c.size[1]), c.cell[1].tolist()  # the ring of a 20 x 15 block
+        ([False, True], 66, [19, 5])
+    """
 
     plane: np.ndarray  # (n + 1,) env of each label
     size: np.ndarray  # (n + 1,) cells
@@ -147,7 +156,31 @@ def fallback_cell(td: TensorDictBase, fallback: float, resolution: float) -> np.
 
 
 class FrontierGoal(TensorDictModuleBase):
-    """Frontier goal policy; see the module doc."""
+    """Frontier goal policy; see the module doc.
+
+    Args:
+        selection: which candidate cluster: ``"default"`` (largest), ``"nearest"`` or
+            ``"farthest"`` (by centroid distance).
+        map_size: side of the local map, cells (goals are fractions of it).
+        min_cells: clusters need more than ``min_cells`` frontier cells.
+        band: (near, far) metres from the agent within which a cluster's centroid must
+            lie.
+        obstacle_dilation: radius, in cells of the pooled global map, of the obstacle
+            dilation that removes frontier cells.
+        fallback: metres behind the agent of the goal used without a candidate.
+        resolution: metres per local-map cell (the pooled global map's are twice that).
+
+    Examples:
+        >>> from tensordict import TensorDict
+        >>> gm = torch.zeros(1, 4, 40, 40, dtype=torch.uint8)
+        >>> gm[0, 1, 10:30, 5:20] = 1  # explored free block (10 cm cells): its frontier is its edge
+        >>> td = TensorDict({"global_map": gm, "global_map_origin": torch.zeros(1, 2),
+        ...                  "local_map_origin": torch.zeros(1, 2),
+        ...                  "pose": torch.tensor([[1.2, 2.0, 0.0]])}, [1])
+        >>> goal = FrontierGoal(map_size=40, band=(0.0, 100.0))(td)["goal"][0]  # a 2 m window
+        >>> [round(v, 3) for v in goal.tolist()]  # the edge cell nearest the block's centre
+        [0.975, 0.275]
+    """
 
     def __init__(self, selection: str = "default", map_size: int = 240, min_cells: int = 4,
                  band: tuple[float, float] = (1.0, 1e9), obstacle_dilation: int = 2,

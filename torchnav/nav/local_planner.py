@@ -48,18 +48,21 @@ import math
 
 import torch
 from tensordict import TensorDictBase
-from torchrl.data import Composite, Unbounded
-from torchrl.envs.transforms import Transform
+from torchrl.data import Binary, Composite, Unbounded
 
 from torchnav import keys
 from torchnav.categories import GOAL_CATEGORIES
+from torchnav.map_channels import OBSTACLE, PAST, category_channel
 from torchnav.nav.dilation import disk_dilation
 from torchnav.nav.grid_distance import distance_fields
-from torchnav.perception.semantic_map import OBSTACLE, PAST
 from torchnav.reset_mask import reset_mask
 from torchnav.sim.env import FORWARD, LEFT, RIGHT, STOP
+from torchnav.stateful import StatefulTransform
 
 REPLAN = ("lazy", "always")
+_STATE = ("field", "goal_cells", "category_cells", "category_goal", "planned_traversable",
+          "collision_map", "field_origin", "last_pose", "last_action", "collision_width",
+          "goal_distance", "search_limit")
 
 
 def heading_action(delta: torch.Tensor, yaw: torch.Tensor, threshold: float) -> torch.Tensor:
@@ -69,15 +72,41 @@ def heading_action(delta: torch.Tensor, yaw: torch.Tensor, threshold: float) -> 
     return torch.where(err > threshold, LEFT, torch.where(err < -threshold, RIGHT, FORWARD))
 
 
-class LocalPlanner(Transform):
-    """Batched SemExp-style local planner with lazy exact replanning; see the module doc."""
+class LocalPlanner(StatefulTransform):
+    """Batched SemExp-style local planner with lazy exact replanning; see the module doc.
+
+    Args:
+        resolution: metres per map cell.
+        obstacle_dilation: radius (m) by which obstacles are dilated.
+        goal_dilation: radius (m) by which the goal category's cells are dilated.
+        stg_radius: radius (m) of the ring on which the short-term goal is chosen.
+        stop_distance: stop when the goal category is mapped and this near (m) its cells.
+        turn_threshold_deg: turn instead of moving forward above this heading error.
+        collision_threshold: a forward move advancing less (m) marks a collision.
+        replan: ``"lazy"`` (reuse a field while it stays exact) or ``"always"``.
+        slack: distance (m) the lazy test allows before it replans.
+        horizon_factor: searches stop at this multiple of the agent's straight-line
+            distance to its goal ...
+        horizon_margin: ... plus this many metres.
+        expose_plan: also write ``plan_goal_cells`` and ``plan_field`` each step (for
+            pictures and videos of what the planner plans).
+
+    Per-env state (buffers, sized on the first reset), each (B, M, M) unless noted:
+    ``field`` the distance field (m) to ``goal_cells``, ``category_cells`` and
+    ``category_goal`` the goal category's mapped and dilated cells,
+    ``planned_traversable`` the traversability the field was solved on,
+    ``collision_map``, ``field_origin`` (B, 2) world x, y of both maps' cell (0, 0),
+    ``last_pose`` (B, 3) and ``last_action`` (B,) of the previous step,
+    ``collision_width`` (B,) SemExp's widening collision box, ``goal_distance`` (B,) the
+    agent's field value and ``search_limit`` (B,) up to which the field is exact.
+    """
 
     def __init__(self, resolution: float = 0.05, obstacle_dilation: float = 0.15,
                  goal_dilation: float = 0.5, stg_radius: float = 0.25,
                  stop_distance: float = 0.25, turn_threshold_deg: float = 15.0,
                  collision_threshold: float = 0.20, replan: str = "lazy",
                  slack: float = 0.05, horizon_factor: float = 1.5,
-                 horizon_margin: float = 2.0):
+                 horizon_margin: float = 2.0, expose_plan: bool = False):
         if replan not in REPLAN:
             raise ValueError(f"replan={replan!r}; allowed: {list(REPLAN)}")
         super().__init__(in_keys=[keys.LOCAL_MAP, keys.MAP_ORIGIN, keys.POSE, keys.GOAL_WORLD],
@@ -91,38 +120,38 @@ class LocalPlanner(Transform):
         self.turn = math.radians(turn_threshold_deg)
         self.collision_threshold = collision_threshold
         self.replan = replan
-        self.state: dict[str, torch.Tensor] = {}
+        self.expose_plan = expose_plan
+        for name in _STATE:
+            self.register_buffer(name, None)
         self.replans = 0  # fields solved since construction (for benchmarks)
 
     # ---------------------------------------------------------------- per-env state
     def _ensure_state(self, b: int, m: int, device) -> None:
-        s = self.state
-        if s and s["field"].shape[0] == b and s["field"].shape[-1] == m:
+        if self.field is not None and self.field.shape[0] == b and self.field.shape[-1] == m:
             return
-        s.clear()
-        s["field"] = torch.full((b, m, m), math.inf, device=device)
-        s["goal_cells"] = torch.zeros(b, m, m, dtype=torch.bool, device=device)
-        s["cat"] = torch.zeros(b, m, m, dtype=torch.bool, device=device)  # goal category's
-        s["cat_goal"] = torch.zeros(b, m, m, dtype=torch.bool, device=device)  # ... dilated
-        s["trav"] = torch.zeros(b, m, m, dtype=torch.bool, device=device)
-        s["collision"] = torch.zeros(b, m, m, dtype=torch.bool, device=device)
-        s["origin"] = torch.full((b, 2), math.nan, device=device)  # of field and collisions
-        s["last_pose"] = torch.full((b, 3), math.nan, device=device)
-        s["last_action"] = torch.zeros(b, dtype=torch.long, device=device)
-        s["col_width"] = torch.ones(b, dtype=torch.long, device=device)
-        s["distance"] = torch.full((b,), math.inf, device=device)
-        s["limit"] = torch.full((b,), math.inf, device=device)  # of each field's search
+        grid = dict(dtype=torch.bool, device=device)
+        self.field = torch.full((b, m, m), math.inf, device=device)
+        self.goal_cells = torch.zeros(b, m, m, **grid)
+        self.category_cells = torch.zeros(b, m, m, **grid)
+        self.category_goal = torch.zeros(b, m, m, **grid)
+        self.planned_traversable = torch.zeros(b, m, m, **grid)
+        self.collision_map = torch.zeros(b, m, m, **grid)
+        self.field_origin = torch.full((b, 2), math.nan, device=device)
+        self.last_pose = torch.full((b, 3), math.nan, device=device)
+        self.last_action = torch.zeros(b, dtype=torch.long, device=device)
+        self.collision_width = torch.ones(b, dtype=torch.long, device=device)
+        self.goal_distance = torch.full((b,), math.inf, device=device)
+        self.search_limit = torch.full((b,), math.inf, device=device)
 
     def reset_envs(self, mask: torch.Tensor) -> None:
         """Forget plans, collisions and the last move of the envs in ``mask`` (B,)."""
-        if not self.state:
+        if self.field is None:
             return
-        s = self.state
-        s["collision"][mask] = False
-        s["origin"][mask] = math.nan
-        s["last_pose"][mask] = math.nan
-        s["col_width"][mask] = 1
-        s["distance"][mask] = math.inf
+        self.collision_map[mask] = False
+        self.field_origin[mask] = math.nan
+        self.last_pose[mask] = math.nan
+        self.collision_width[mask] = 1
+        self.goal_distance[mask] = math.inf
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase
                ) -> TensorDictBase:
@@ -130,7 +159,13 @@ class LocalPlanner(Transform):
         b = lm.shape[0]
         self._ensure_state(b, lm.shape[-1], lm.device)
         self.reset_envs(reset_mask(tensordict, tensordict_reset))
-        return tensordict_reset.set(keys.GOAL_DISTANCE, self.state["distance"].clone())
+        return self._write(tensordict_reset)
+
+    def _write(self, td: TensorDictBase) -> TensorDictBase:
+        if self.expose_plan:
+            td.set(keys.PLAN_GOAL_CELLS, self.goal_cells.clone())
+            td.set(keys.PLAN_FIELD, self.field.clone())
+        return td.set(keys.GOAL_DISTANCE, self.goal_distance.clone())
 
     # ---------------------------------------------------------------- map bookkeeping
     def _cells(self, xy: torch.Tensor, origin: torch.Tensor) -> torch.Tensor:
@@ -140,38 +175,36 @@ class LocalPlanner(Transform):
 
     def _follow_window(self, origin: torch.Tensor) -> torch.Tensor:
         """Shift the collision map of envs whose map window moved; return that mask."""
-        s = self.state
-        moved = ~(s["origin"] == origin).all(-1)
+        moved = ~(self.field_origin == origin).all(-1)
         if bool(moved.any()):
-            m = origin.shape[0], s["collision"].shape[-1]
-            shift = torch.round((origin - s["origin"]) / self.res).nan_to_num(0).long()
+            m = origin.shape[0], self.collision_map.shape[-1]
+            shift = torch.round((origin - self.field_origin) / self.res).nan_to_num(0).long()
             idx = torch.arange(m[1], device=origin.device)
             rows = (idx[None, :] + shift[:, 1, None])[:, :, None]
             cols = (idx[None, :] + shift[:, 0, None])[:, None, :]
             inside = (rows >= 0) & (rows < m[1]) & (cols >= 0) & (cols < m[1])
             flat = rows.clamp(0, m[1] - 1) * m[1] + cols.clamp(0, m[1] - 1)
-            shifted = s["collision"].view(m[0], -1).gather(1, flat.view(m[0], -1))
-            shifted = shifted.view_as(s["collision"]) & inside
-            s["collision"] = torch.where(moved[:, None, None], shifted, s["collision"])
-            s["origin"] = torch.where(moved[:, None], origin, s["origin"])
+            shifted = self.collision_map.view(m[0], -1).gather(1, flat.view(m[0], -1))
+            shifted = shifted.view_as(self.collision_map) & inside
+            self.collision_map = torch.where(moved[:, None, None], shifted, self.collision_map)
+            self.field_origin = torch.where(moved[:, None], origin, self.field_origin)
         return moved
 
     def _mark_collisions(self, pose: torch.Tensor, origin: torch.Tensor) -> None:
         """SemExp's collision map: a box ahead of a forward move that went nowhere."""
-        s = self.state
-        last = s["last_pose"]
-        tried = (s["last_action"] == FORWARD) & torch.isfinite(last[:, 0])
+        last = self.last_pose
+        tried = (self.last_action == FORWARD) & torch.isfinite(last[:, 0])
         stuck = tried & ((pose[:, :2] - last[:, :2]).norm(dim=-1) < self.collision_threshold)
-        s["col_width"] = torch.where(stuck, (s["col_width"] + 2).clamp_max(5),
-                                     torch.ones_like(s["col_width"]))
+        self.collision_width = torch.where(stuck, (self.collision_width + 2).clamp_max(5),
+                                     torch.ones_like(self.collision_width))
         if not bool(stuck.any()):
             return
         dev = pose.device
-        length = torch.where(s["col_width"] >= 5, 4, 2)[:, None, None]
-        buf = torch.where(s["col_width"] >= 5, 3, 4)[:, None, None]
+        length = torch.where(self.collision_width >= 5, 4, 2)[:, None, None]
+        buf = torch.where(self.collision_width >= 5, 3, 4)[:, None, None]
         i = torch.arange(4, device=dev)[None, :, None]
         j = torch.arange(5, device=dev)[None, None, :]
-        width = s["col_width"][:, None, None]
+        width = self.collision_width[:, None, None]
         ok = stuck[:, None, None] & (i < length) & (j < width)
         ahead = (i + buf).float() * self.res
         side = (j - width // 2).float() * self.res
@@ -179,10 +212,10 @@ class LocalPlanner(Transform):
         x = last[:, 0, None, None] + ahead * c + side * sn
         y = last[:, 1, None, None] + ahead * sn - side * c
         rc = self._cells(torch.stack([x, y], -1).flatten(1, 2), origin)
-        m = s["collision"].shape[-1]
+        m = self.collision_map.shape[-1]
         ok = ok.flatten(1) & (rc >= 0).all(-1) & (rc < m).all(-1)
         flat = rc[..., 0].clamp(0, m - 1) * m + rc[..., 1].clamp(0, m - 1)
-        col = s["collision"].view(pose.shape[0], -1)
+        col = self.collision_map.view(pose.shape[0], -1)
         col.scatter_(1, flat, col.gather(1, flat) | ok)
 
     # ---------------------------------------------------------------- planning
@@ -190,39 +223,38 @@ class LocalPlanner(Transform):
                     ) -> tuple[torch.Tensor, torch.Tensor]:
         """Return the goal cells (B, M, M) and whether the goal category is mapped (B,).
         The dilated category cells are kept and redone only where the cells changed."""
-        s = self.state
         b, _, m, _ = lm.shape
         rows = torch.arange(b, device=lm.device)
         ids = torch.tensor(GOAL_CATEGORIES, device=lm.device)[goal_cat]
-        cat = lm[rows, 4 + ids] > 0
+        cat = lm[rows, category_channel(ids)] > 0
         found = cat.flatten(1).any(1)
-        redo = found & (cat != s["cat"]).flatten(1).any(1)
+        redo = found & (cat != self.category_cells).flatten(1).any(1)
         if bool(redo.any()):
-            s["cat"][redo] = cat[redo]
-            s["cat_goal"][redo] = disk_dilation(cat[redo], self.goal_r)
+            self.category_cells[redo] = cat[redo]
+            self.category_goal[redo] = disk_dilation(cat[redo], self.goal_r)
         point = torch.zeros(b, m, m, dtype=torch.bool, device=lm.device)
         rc = goal_rc.clamp(0, m - 1)
         point[rows, rc[:, 0], rc[:, 1]] = True
-        return torch.where(found[:, None, None], s["cat_goal"], point), found
+        return torch.where(found[:, None, None], self.category_goal, point), found
 
     def _needs_plan(self, trav: torch.Tensor, goal: torch.Tensor, here: torch.Tensor,
                     moved: torch.Tensor) -> torch.Tensor:
-        s = self.state
         if self.replan == "always":
             return torch.ones_like(moved)
         b = trav.shape[0]
         rows = torch.arange(b, device=trav.device)
-        d_here = s["field"][rows, here[:, 0], here[:, 1]]
-        env, r, c = (trav != s["trav"]).nonzero(as_tuple=True)  # the changed cells
+        d_here = self.field[rows, here[:, 0], here[:, 1]]
+        env, r, c = (trav != self.planned_traversable).nonzero(as_tuple=True)  # the changed cells
         through = torch.hypot((r - here[env, 0]).float(), (c - here[env, 1]).float()) \
-            * self.res + s["field"][env, r, c]
+            * self.res + self.field[env, r, c]
         bound = d_here[env] + self.slack
         # a newly blocked cell on a shortest path, or a freed cell next to one
         hit = (through <= bound) | (trav[env, r, c] & (through - 2 * self.res <= bound))
         risky = torch.zeros(b, dtype=torch.bool, device=trav.device)
         risky[env[hit]] = True
-        stale = ((goal != s["goal_cells"]).flatten(1).any(1) | moved
-                 | ~torch.isfinite(d_here) | (d_here + self.slack + 2 * self.res > s["limit"]))
+        past_limit = d_here + self.slack + 2 * self.res > self.search_limit
+        stale = (goal != self.goal_cells).flatten(1).any(1) | moved | ~torch.isfinite(d_here) \
+            | past_limit
         return stale | risky
 
     def _plan(self, trav: torch.Tensor, goal: torch.Tensor, here: torch.Tensor
@@ -254,12 +286,11 @@ class LocalPlanner(Transform):
         b, _, m, _ = lm.shape
         dev = lm.device
         self._ensure_state(b, m, dev)
-        s = self.state
         moved = self._follow_window(origin)
         self._mark_collisions(pose, origin)
         here = self._cells(pose[:, None, :2], origin)[:, 0].clamp(0, m - 1)
         obstacle = disk_dilation(lm[:, OBSTACLE] > 0, self.obs_r)
-        trav = (~obstacle & ~s["collision"]) | (lm[:, PAST] > 0)
+        trav = (~obstacle & ~self.collision_map) | (lm[:, PAST] > 0)
         rows = torch.arange(b, device=dev)
         for dr in (-1, 0, 1):
             for dc in (-1, 0, 1):
@@ -269,18 +300,18 @@ class LocalPlanner(Transform):
         goal, found = self._goal_cells(lm, td[keys.GOAL_CATEGORY], goal_rc)
         need = self._needs_plan(trav, goal, here, moved)
         if bool(need.any()):
-            s["field"][need], s["limit"][need] = self._plan(trav[need], goal[need], here[need])
-            s["trav"][need] = trav[need]
-            s["goal_cells"][need] = goal[need]
+            field, limit = self._plan(trav[need], goal[need], here[need])
+            self.field[need], self.search_limit[need] = field, limit
+            self.planned_traversable[need] = trav[need]
+            self.goal_cells[need] = goal[need]
             self.replans += int(need.sum())
         action = self._action(here, pose, found)
-        s["last_pose"] = pose.clone()
+        self.last_pose = pose.clone()
         return td.set(keys.ACTION, action)
 
     def _action(self, here: torch.Tensor, pose: torch.Tensor, found: torch.Tensor
                 ) -> torch.Tensor:
-        s = self.state
-        b, m = here.shape[0], s["field"].shape[-1]
+        b, m = here.shape[0], self.field.shape[-1]
         r = self.stg_r
         k = torch.arange(-r, r + 1, device=here.device)
         off = torch.stack(torch.meshgrid(k, k, indexing="ij"), -1).view(-1, 2)
@@ -289,24 +320,24 @@ class LocalPlanner(Transform):
         inside = ((cells >= 0) & (cells < m)).all(-1)
         flat = cells[..., 0].clamp(0, m - 1) * m + cells[..., 1].clamp(0, m - 1)
         rows = torch.arange(b, device=here.device)
-        d_here = s["field"][rows, here[:, 0], here[:, 1]]
-        d = torch.where(inside, s["field"].view(b, -1).gather(1, flat), math.inf)
+        d_here = self.field[rows, here[:, 0], here[:, 1]]
+        d = torch.where(inside, self.field.view(b, -1).gather(1, flat), math.inf)
         best = d.argmin(1)
         stg = cells[rows, best]
         delta = (stg - here).flip(-1).float()  # (dx, dy) in cells
         action = heading_action(delta, pose[:, 2], self.turn)
-        goal_xy = s["goal_cells"].flatten(1).float().argmax(1)
+        goal_xy = self.goal_cells.flatten(1).float().argmax(1)
         unreachable = ~torch.isfinite(d_here)
         fallback = torch.stack([goal_xy % m, goal_xy // m], -1) - here.flip(-1)
         action = torch.where(unreachable, heading_action(fallback.float(), pose[:, 2],
                                                          self.turn), action)
-        s["distance"] = d_here
+        self.goal_distance = d_here
         return torch.where(found & (d_here <= self.stop_distance), STOP, action)
 
     def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase
               ) -> TensorDictBase:
-        self.state["last_action"] = tensordict[keys.ACTION].reshape(-1).clone()
-        return next_tensordict.set(keys.GOAL_DISTANCE, self.state["distance"].clone())
+        self.last_action = tensordict[keys.ACTION].reshape(-1).clone()
+        return self._write(next_tensordict)
 
     def transform_input_spec(self, input_spec: Composite) -> Composite:
         """The env below takes ``action``; the planner's user gives ``goal_world``."""
@@ -317,6 +348,11 @@ class LocalPlanner(Transform):
         return input_spec
 
     def transform_observation_spec(self, observation_spec: Composite) -> Composite:
-        observation_spec[keys.GOAL_DISTANCE] = Unbounded(observation_spec.shape,
-                                                         device=observation_spec.device)
+        shape, dev = observation_spec.shape, observation_spec.device
+        observation_spec[keys.GOAL_DISTANCE] = Unbounded(shape, device=dev)
+        if self.expose_plan:
+            m = observation_spec[keys.LOCAL_MAP].shape[-1]
+            observation_spec[keys.PLAN_GOAL_CELLS] = Binary(m, (*shape, m, m), dtype=torch.bool,
+                                                            device=dev)
+            observation_spec[keys.PLAN_FIELD] = Unbounded((*shape, m, m), device=dev)
         return observation_spec

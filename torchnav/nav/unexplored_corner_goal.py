@@ -1,6 +1,6 @@
 """``UnexploredCornerGoal``: the discrete action space's corner whose quadrant is least explored.
 
-The four candidates of :func:`~torchnav.policy.candidate_goal.corner_candidates` lie in
+The four candidates of :func:`~torchnav.nav.candidate_goal.corner_candidates` lie in
 the four quadrants of the local map; every high-level step this policy picks the one
 whose quadrant has the smallest explored fraction (``local_map`` channel 1), the lowest
 index on a tie. It is the greedy rule that the discrete (corner) PPO policy would have
@@ -22,7 +22,8 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
 from torchnav import keys
-from torchnav.policy.candidate_goal import corner_candidates
+from torchnav.map_channels import EXPLORED
+from torchnav.nav.candidate_goal import corner_candidates
 
 
 def quadrant_explored(local_map: torch.Tensor) -> torch.Tensor:
@@ -32,7 +33,7 @@ def quadrant_explored(local_map: torch.Tensor) -> torch.Tensor:
     >>> quadrant_explored(m).tolist()  # (row lo, col hi) is corner 1
     [[0.0, 1.0, 0.0, 0.0]]
     """
-    e = local_map[:, 1].float()
+    e = local_map[:, EXPLORED].float()
     h = e.shape[-1] // 2
     return torch.stack([e[:, :h, :h].mean((1, 2)), e[:, :h, h:].mean((1, 2)),
                         e[:, h:, :h].mean((1, 2)), e[:, h:, h:].mean((1, 2))], 1)

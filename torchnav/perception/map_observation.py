@@ -35,6 +35,7 @@ from torchrl.data import Bounded, Composite
 from torchrl.envs.transforms import Transform
 
 from torchnav import keys
+from torchnav.map_channels import FIRST_CATEGORY, NUM_POOLED, OBSTACLE
 from torchnav.perception.map_rgb import encode_map_rgb
 
 MODES = ("standard", "compressed", "height")
@@ -69,10 +70,11 @@ class MapObservation(Transform):
             td.set(keys.MAP_RGB, encode_map_rgb(local))
         else:
             glob = td.get(keys.GLOBAL_MAP)
-            stack = torch.cat([local[:, :4], glob, local[:, 4:]], 1).float()
+            own, cats = local[:, :FIRST_CATEGORY], local[:, FIRST_CATEGORY:]
+            stack = torch.cat([own, glob, cats], 1).float()
             if self.mode == "height":
                 hm = (td.get(keys.HEIGHT_MAP) / self.max_height).clamp(0, 1)
-                stack[:, 0], stack[:, 4] = hm[:, 0], hm[:, 1]
+                stack[:, OBSTACLE], stack[:, NUM_POOLED + OBSTACLE] = hm[:, 0], hm[:, 1]
             td.set(keys.MAP_STD, stack)
         td.set(keys.ORIENTATION, orientation_bin(td.get(keys.POSE)[..., 2]))
         return td

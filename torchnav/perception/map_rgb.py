@@ -13,7 +13,7 @@ applies in this priority order:
 
 Categories come first so that the category of every mapped cell survives the round
 trip (the agent never stands on an object, so its mark is lost only to mapping noise).
-Codes map to :data:`PALETTE` colours (category colours from ``torchnav.viz.colors``),
+Codes map to :data:`PALETTE` colours (category colours from ``torchnav.colors``),
 all distinct, so :func:`decode_map_rgb` recovers the code of every cell exactly.
 
 >>> import torch
@@ -27,8 +27,9 @@ from __future__ import annotations
 
 import torch
 
+from torchnav import map_channels as channel
 from torchnav.categories import NUM_SEMANTIC_CHANNELS
-from torchnav.viz.colors import semantic_colors
+from torchnav.colors import semantic_colors
 
 UNEXPLORED, FREE, OBSTACLE, PAST, AGENT = 0, 1, 2, 3, 4
 FIRST_CATEGORY = 5  # code of category c is FIRST_CATEGORY + c
@@ -43,11 +44,11 @@ assert torch.unique(PALETTE, dim=0).shape[0] == NUM_CODES, "map colours must be 
 
 def map_codes(local: torch.Tensor) -> torch.Tensor:
     """Return (B, M, M) int64 codes of a (B, K, M, M) map (priority in the module doc)."""
-    code = torch.where(local[:, 1] > 0, FREE, UNEXPLORED)
-    code = torch.where(local[:, 0] > 0, OBSTACLE, code)
-    code = torch.where(local[:, 3] > 0, PAST, code)
-    code = torch.where(local[:, 2] > 0, AGENT, code)
-    cats = local[:, 4:4 + NUM_SEMANTIC_CHANNELS] > 0
+    code = torch.where(local[:, channel.EXPLORED] > 0, FREE, UNEXPLORED)
+    code = torch.where(local[:, channel.OBSTACLE] > 0, OBSTACLE, code)
+    code = torch.where(local[:, channel.PAST] > 0, PAST, code)
+    code = torch.where(local[:, channel.CURRENT] > 0, AGENT, code)
+    cats = local[:, channel.FIRST_CATEGORY:channel.NUM_MAP_CHANNELS] > 0
     first = cats.byte().argmax(1)  # the first (lowest) category present
     return torch.where(cats.any(1), FIRST_CATEGORY + first, code)
 

@@ -26,15 +26,6 @@ above the floor per cell (points up to the band top; the floor reads 0) and writ
 ``height_map`` (2, M, M): window and pooled global, for the study's height-map
 ablation. Neither costs anything when off. All per-env state lives in buffers and is
 reset with a mask.
-
->>> from torchrl.envs import TransformedEnv, Compose
->>> from torchnav.sim.env import ObjectNavEnv
->>> from torchnav.sim.render_rgbd import RenderRGBD
->>> env = TransformedEnv(ObjectNavEnv("val_mini", num_envs=2),
-...                      Compose(RenderRGBD(), SemanticMap(semantic_key="semantic_gt")))
->>> td = env.reset()
->>> td["local_map"].shape, td["global_map"].shape
-(torch.Size([2, 20, 240, 240]), torch.Size([2, 4, 240, 240]))
 """
 
 from __future__ import annotations
@@ -45,10 +36,18 @@ from typing import NamedTuple
 import torch
 from tensordict import TensorDictBase
 from torchrl.data import Binary, Bounded, Composite, Unbounded
-from torchrl.envs.transforms import Transform
 
 from torchnav import keys
 from torchnav.categories import NUM_SEMANTIC_CHANNELS
+from torchnav.map_channels import (
+    CURRENT,
+    EXPLORED,
+    NUM_MAP_CHANNELS,
+    NUM_POOLED,
+    OBSTACLE,
+    PAST,
+    category_channel,
+)
 from torchnav.perception.map_augment import (
     MapAugment,
     close_holes,
@@ -58,32 +57,73 @@ from torchnav.perception.map_augment import (
 from torchnav.perception.projection import cell_points
 from torchnav.reset_mask import reset_mask
 from torchnav.sim.camera import Camera
+from torchnav.stateful import StatefulTransform
 
-NUM_MAP_CHANNELS = 4 + NUM_SEMANTIC_CHANNELS
-OBSTACLE, EXPLORED, CURRENT, PAST = 0, 1, 2, 3
-NUM_POOLED = 4
 STAIRS = NUM_MAP_CHANNELS  # extra state channel when augment.stairs is on
+_HEIGHT_PLANES = ("height_global_flat", "height_window_flat", "height_pooled_flat")
 
 
-class _Cells(NamedTuple):
+class MapCells(NamedTuple):
     """Flat channel-0 indices of points in the padded global map, window and pooled map;
-    a point off a map (or masked out) indexes a border cell, which is never read."""
+    a point off a map (or masked out) indexes a border cell, which is never read.
 
-    g: torch.Tensor
-    l: torch.Tensor
-    p: torch.Tensor
+    Args:
+        in_global: indices into the flat (B, C, 2M + 2, 2M + 2) global map.
+        in_window: indices into the flat (B, C, M + 2, M + 2) local window.
+        in_pooled: indices into the flat (B, 4, M + 2, M + 2) pooled global map.
+    """
 
-    def masked(self, ok: torch.Tensor) -> _Cells:
+    in_global: torch.Tensor
+    in_window: torch.Tensor
+    in_pooled: torch.Tensor
+
+    def masked(self, ok: torch.Tensor) -> MapCells:
         """Return the indices with the points outside ``ok`` moved to a border cell."""
-        return _Cells(self.g * ok, self.l * ok, self.p * ok)
+        return MapCells(self.in_global * ok, self.in_window * ok, self.in_pooled * ok)
 
-    def take(self, points: torch.Tensor) -> _Cells:
+    def take(self, points: torch.Tensor) -> MapCells:
         """Return the indices of the points numbered ``points`` (flat over the batch)."""
-        return _Cells(*(t.reshape(-1)[points] for t in self))
+        return MapCells(*(t.reshape(-1)[points] for t in self))
 
 
-class SemanticMap(Transform):
-    """Batched semantic mapping (SemExp channels and thresholds); see the module doc."""
+class SemanticMap(StatefulTransform):
+    """Batched semantic mapping (SemExp channels and thresholds); see the module doc.
+
+    Args:
+        map_size: M, the local window's side in cells (the global map has 2 M).
+        resolution: metres per cell.
+        camera: the camera whose depth frames are projected.
+        semantic_key: the per-pixel category ids to map (``semantic`` from ``Detect``,
+            or ``semantic_gt``).
+        obstacle_band: heights (m above the floor) whose points mark obstacles.
+        category_threshold: points of a category a cell needs to be marked with it.
+        recentre_every: low-level steps between re-centrings of the window.
+        augment: map augmentation (``True`` for the defaults of ``MapAugment``).
+        height_map: also keep the max point height per cell (``height_map`` key).
+
+    Per-env state (registered buffers, sized on the first reset; see
+    :class:`~torchnav.stateful.StatefulTransform`): the padded flat maps
+    ``global_flat`` (B, C, 2M + 2, 2M + 2), ``window_flat`` and ``pooled_flat`` (their
+    unpadded views are ``glob``, ``local`` and ``pooled``), the height planes
+    ``height_global_flat`` / ``height_window_flat`` / ``height_pooled_flat`` when
+    ``height_map``, ``origin`` (B, 2) world x, y of global cell (0, 0), ``window``
+    (B, 2) the window's (row, col) in the global map, ``steps`` (B,) steps since the
+    map was started and ``here`` (B, 2) the agent's global cell at the last frame.
+
+    A ``map_cleared`` (B,) bool in a step's tensordict (written by
+    :class:`~torchnav.enhance.remapping_mask.RemappingMask` before this transform)
+    starts a fresh map for those envs after the frame, centred on the agent.
+
+    Examples:
+        >>> from torchrl.envs import TransformedEnv, Compose
+        >>> from torchnav.sim.env import ObjectNavEnv
+        >>> from torchnav.sim.render_rgbd import RenderRGBD
+        >>> env = TransformedEnv(ObjectNavEnv("val_mini", num_envs=2),
+        ...                      Compose(RenderRGBD(), SemanticMap(semantic_key="semantic_gt")))
+        >>> td = env.reset()
+        >>> td["local_map"].shape, td["global_map"].shape
+        (torch.Size([2, 20, 240, 240]), torch.Size([2, 4, 240, 240]))
+    """
 
     def __init__(self, map_size: int = 240, resolution: float = 0.05, camera: Camera = Camera(),
                  semantic_key: str = keys.SEMANTIC,
@@ -110,43 +150,75 @@ class SemanticMap(Transform):
         # corners reach max_depth * hypot(1, tan(hfov / 2)) sideways-and-ahead
         self.span = math.ceil(camera.max_depth * math.hypot(1.0, camera.width / 2 / camera.focal)
                               / resolution) + 2
-        self._b = -1
+        self._near_plane = (2 * self.span) ** 2
+        for name in ("global_flat", "window_flat", "pooled_flat", "origin", "window", "steps",
+                     "here") + (_HEIGHT_PLANES if height_map else ()):
+            self.register_buffer(name, None)
+        # per-cell point counts around the agent (16 labels, then the floor): scratch,
+        # all zero between frames, so neither saved nor restored
+        self.register_buffer("_counts", None, persistent=False)
 
     # ------------------------------------------------------------------ state
+    @property
+    def batch_size(self) -> int:
+        """Return the number of envs the state is sized for (0 before the first reset)."""
+        return 0 if self.steps is None else self.steps.shape[0]
+
     def _state(self, b: int, device: torch.device) -> None:
-        if self._b == b and self.glob.device == device:
+        if self.batch_size == b and self.steps.device == device:
             return
-        self._b, m, c, g = b, self.m, self.channels, 2 * self.m
+        m, c, g = self.m, self.channels, 2 * self.m
         gp, mp = g + 2, m + 2  # one border cell around each map
         u8 = dict(dtype=torch.uint8, device=device)
-        self._g = torch.zeros(b * c * gp * gp, **u8)
-        self._l = torch.zeros(b * c * mp * mp, **u8)
-        self._p = torch.zeros(b * NUM_POOLED * mp * mp, **u8)
-        self.glob = self._g.view(b, c, gp, gp)[..., 1:-1, 1:-1]
-        self.local = self._l.view(b, c, mp, mp)[..., 1:-1, 1:-1]
-        self.pooled = self._p.view(b, NUM_POOLED, mp, mp)[..., 1:-1, 1:-1]
-        self._env = env = torch.arange(b, device=device)[:, None]
-        self._base = _Cells(env * (c * gp * gp), env * (c * mp * mp),
-                            env * (NUM_POOLED * mp * mp))
+        self.global_flat = torch.zeros(b * c * gp * gp, **u8)
+        self.window_flat = torch.zeros(b * c * mp * mp, **u8)
+        self.pooled_flat = torch.zeros(b * NUM_POOLED * mp * mp, **u8)
         if self.height:
-            self._hg = torch.zeros(b * gp * gp, device=device)
-            self._hl = torch.zeros(b * mp * mp, device=device)
-            self._hp = torch.zeros(b * mp * mp, device=device)
-        w = 2 * self.span
-        # per-cell point counts around the agent: 16 labels, then the floor
-        self._near_plane = w * w
-        self._counts = torch.zeros(b * (NUM_SEMANTIC_CHANNELS + 1) * w * w, dtype=torch.int32,
-                                   device=device)
-        self.origin = torch.zeros(b, 2, device=device)  # world xy of global cell (0, 0)
-        self.window = torch.zeros(b, 2, dtype=torch.long, device=device)  # row, col
+            self.height_global_flat = torch.zeros(b * gp * gp, device=device)
+            self.height_window_flat = torch.zeros(b * mp * mp, device=device)
+            self.height_pooled_flat = torch.zeros(b * mp * mp, device=device)
+        self.origin = torch.zeros(b, 2, device=device)
+        self.window = torch.zeros(b, 2, dtype=torch.long, device=device)
         self.steps = torch.zeros(b, dtype=torch.long, device=device)
         self.here = torch.zeros(b, 2, dtype=torch.long, device=device)
+
+    def _scratch_counts(self) -> torch.Tensor:
+        b, device = self.batch_size, self.steps.device
+        size = b * (NUM_SEMANTIC_CHANNELS + 1) * self._near_plane
+        if self._counts is None or self._counts.numel() != size or self._counts.device != device:
+            self._counts = torch.zeros(size, dtype=torch.int32, device=device)
+        return self._counts
+
+    @property
+    def glob(self) -> torch.Tensor:
+        """The (B, C, 2M, 2M) global maps (a view of ``global_flat``)."""
+        gp = 2 * self.m + 2
+        return self.global_flat.view(-1, self.channels, gp, gp)[..., 1:-1, 1:-1]
+
+    @property
+    def local(self) -> torch.Tensor:
+        """The (B, C, M, M) local windows (a view of ``window_flat``)."""
+        mp = self.m + 2
+        return self.window_flat.view(-1, self.channels, mp, mp)[..., 1:-1, 1:-1]
+
+    @property
+    def pooled(self) -> torch.Tensor:
+        """The (B, 4, M, M) pooled global maps (a view of ``pooled_flat``)."""
+        mp = self.m + 2
+        return self.pooled_flat.view(-1, NUM_POOLED, mp, mp)[..., 1:-1, 1:-1]
+
+    def _map_bases(self) -> MapCells:
+        """Return each env's offset (B, 1) in the three flat maps."""
+        gp, mp = 2 * self.m + 2, self.m + 2
+        env = torch.arange(self.batch_size, device=self.steps.device)[:, None]
+        return MapCells(env * (self.channels * gp * gp), env * (self.channels * mp * mp),
+                        env * (NUM_POOLED * mp * mp))
 
     def _cell(self, xy: torch.Tensor) -> torch.Tensor:
         return torch.floor((xy - self.origin) / self.res).long().flip(-1)  # (row, col)
 
     # ------------------------------------------------------------------ writes
-    def _cells(self, row: torch.Tensor, col: torch.Tensor) -> _Cells:
+    def _cells(self, row: torch.Tensor, col: torch.Tensor) -> MapCells:
         """Return the indices of global cells (``row``, ``col``) (B, ...) in the three maps;
         fractional cells are floored, cells off a map land on its border."""
         m, g = self.m, 2 * self.m
@@ -159,23 +231,25 @@ class SemanticMap(Transform):
         pr, pc = (row + 1).mul_(0.5).floor_(), (col + 1).mul_(0.5).floor_()
         flat = (torch.add(col, row, alpha=g + 2), torch.add(lc, lr, alpha=m + 2),
                 torch.add(pc, pr, alpha=m + 2))
-        base = self._base
-        return _Cells(*(f.long() + b.view(shape) for f, b in zip(flat, base, strict=True)))
+        base = self._map_bases()
+        return MapCells(*(f.long() + b.view(shape) for f, b in zip(flat, base, strict=True)))
 
-    def _put(self, cells: _Cells, ch: int | torch.Tensor, value: int,
+    def _put(self, cells: MapCells, ch: int | torch.Tensor, value: int,
              ok: torch.Tensor | None = None, pool: bool = True) -> None:
         """Set channel ``ch`` (an int, or one per point) of ``cells`` to ``value`` (0 or 1)
         where ``ok`` (everywhere if None) in the global map, the window and (if ``pool``)
         the pooled map. A masked write is a max (min for 0) with the mask as a 0/1
         source, so points outside ``ok`` write what is already there."""
         m, g = self.m, 2 * self.m
-        n = cells.g.numel()
+        n = cells.in_global.numel()
         if ok is None:
-            src = torch.full((n,), value, dtype=torch.uint8, device=cells.g.device)
+            src = torch.full((n,), value, dtype=torch.uint8, device=cells.in_global.device)
         else:
             src = (ok if value else ~ok).reshape(-1).view(torch.uint8)
-        for flat, idx, plane in ((self._g, cells.g, (g + 2) ** 2), (self._l, cells.l, (m + 2) ** 2),
-                                 (self._p, cells.p, (m + 2) ** 2))[:3 if pool else 2]:
+        maps = ((self.global_flat, cells.in_global, (g + 2) ** 2),
+                (self.window_flat, cells.in_window, (m + 2) ** 2),
+                (self.pooled_flat, cells.in_pooled, (m + 2) ** 2))
+        for flat, idx, plane in maps[:3 if pool else 2]:
             if isinstance(ch, torch.Tensor):
                 idx, ch_ = torch.add(idx, ch, alpha=plane), 0
             else:
@@ -186,16 +260,18 @@ class SemanticMap(Transform):
                 flat[ch_ * plane:].scatter_reduce_(0, idx.reshape(-1), src,
                                                    "amax" if value else "amin")
 
-    def _repool(self, cells: _Cells) -> None:
+    def _repool(self, cells: MapCells) -> None:
         """Recompute the pooled obstacle cells at ``cells`` from their 2x2 children in the
         global map (the trash cell reads border cells)."""
         g, gp, mp = 2 * self.m, 2 * self.m + 2, self.m + 2
-        env, pos = cells.p // (NUM_POOLED * mp * mp), cells.p % (NUM_POOLED * mp * mp)
+        env = cells.in_pooled // (NUM_POOLED * mp * mp)
+        pos = cells.in_pooled % (NUM_POOLED * mp * mp)
         top = (env * (self.channels * gp) + (2 * (pos // mp) - 1).clamp(0, g)) * gp \
             + (2 * (pos % mp) - 1).clamp(0, g)
-        val = torch.maximum(self._g[top].maximum(self._g[top + 1]),
-                            self._g[top + gp].maximum(self._g[top + gp + 1]))
-        self._p[cells.p] = val
+        glob = self.global_flat
+        val = torch.maximum(glob[top].maximum(glob[top + 1]),
+                            glob[top + gp].maximum(glob[top + gp + 1]))
+        self.pooled_flat[cells.in_pooled] = val
 
     def _near(self, points: torch.Tensor, row: torch.Tensor, col: torch.Tensor,
               here: torch.Tensor) -> torch.Tensor:
@@ -211,18 +287,21 @@ class SemanticMap(Transform):
 
     def _reach(self, key: torch.Tensor, threshold: int) -> torch.Tensor:
         """Return, per point, whether at least ``threshold`` points share its ``key``."""
-        self._counts.index_add_(0, key, torch.ones_like(key, dtype=torch.int32))
-        hit = self._counts[key] >= threshold
-        self._counts[key] = 0
+        counts = self._scratch_counts()
+        counts.index_add_(0, key, torch.ones_like(key, dtype=torch.int32))
+        hit = counts[key] >= threshold
+        counts[key] = 0
         return hit
 
-    def _heights(self, cells: _Cells, h: torch.Tensor, ok: torch.Tensor) -> None:
+    def _heights(self, cells: MapCells, h: torch.Tensor, ok: torch.Tensor) -> None:
         """Raise the (one-channel) height planes at ``cells`` to ``h`` where ``ok``."""
         h = h.clamp_min(0.0).view(-1)
-        for flat, idx, base, nch in ((self._hg, cells.g, self._base.g, self.channels),
-                                     (self._hl, cells.l, self._base.l, self.channels),
-                                     (self._hp, cells.p, self._base.p, NUM_POOLED)):
-            flat.scatter_reduce_(0, ((idx - base + base // nch) * ok).view(-1), h, "amax")
+        base = self._map_bases()
+        for flat, idx, start, nch in (
+                (self.height_global_flat, cells.in_global, base.in_global, self.channels),
+                (self.height_window_flat, cells.in_window, base.in_window, self.channels),
+                (self.height_pooled_flat, cells.in_pooled, base.in_pooled, NUM_POOLED)):
+            flat.scatter_reduce_(0, ((idx - start + start // nch) * ok).view(-1), h, "amax")
 
     # ------------------------------------------------------------------ update
     def _frame(self, td: TensorDictBase) -> None:
@@ -248,7 +327,7 @@ class SemanticMap(Transform):
         if self.aug.clear_free:
             self._repool(cells.take(free).masked(seen))
         self._put(cells, EXPLORED, 1)
-        self._put(cells.take(cats), 4 + cat, 1, hit, pool=False)
+        self._put(cells.take(cats), category_channel(cat), 1, hit, pool=False)
         if self.aug.stairs:
             dx = (col - (pose[:, :1] - self.origin[:, :1]) / self.res)
             dist = torch.hypot(dx, row - (pose[:, 1:2] - self.origin[:, 1:]) / self.res) * self.res
@@ -273,11 +352,12 @@ class SemanticMap(Transform):
         g, m = 2 * self.m, self.m
         start = (self.here - m // 2).clamp(0, g - m)
         self.window = torch.where(mask[:, None], start, self.window)
-        hg = self._hg.view(-1, g + 2, g + 2)[:, 1:-1, 1:-1] if self.height else None
-        hl = self._hl.view(-1, m + 2, m + 2)[:, 1:-1, 1:-1] if self.height else None
+        hg = self.height_global_flat.view(-1, g + 2, g + 2)[:, 1:-1, 1:-1] if self.height else None
+        hl = self.height_window_flat.view(-1, m + 2, m + 2)[:, 1:-1, 1:-1] if self.height else None
+        glob, local = self.glob, self.local
         for e in mask.nonzero()[:, 0].tolist():
             r, c = self.window[e].tolist()
-            self.local[e].copy_(self.glob[e, :, r:r + m, c:c + m])
+            local[e].copy_(glob[e, :, r:r + m, c:c + m])
             if self.height:
                 hl[e].copy_(hg[e, r:r + m, c:c + m])
 
@@ -298,8 +378,9 @@ class SemanticMap(Transform):
         if self.aug.stairs:
             td.set(keys.STAIR_MAP, self.local[:, STAIRS].clone())
         if self.height:
-            b, m = self._b, self.m
-            planes = [h.view(b, m + 2, m + 2)[:, 1:-1, 1:-1] for h in (self._hl, self._hp)]
+            b, m = self.batch_size, self.m
+            planes = [h.view(b, m + 2, m + 2)[:, 1:-1, 1:-1]
+                      for h in (self.height_window_flat, self.height_pooled_flat)]
             td.set(keys.HEIGHT_MAP, torch.stack(planes, 1))
         return td
 
@@ -307,6 +388,9 @@ class SemanticMap(Transform):
         self._frame(next_tensordict)
         self.steps += 1
         self._recentre(self.steps % self.recentre_every == 0)
+        cleared = next_tensordict.get(keys.MAP_CLEARED, None)
+        if cleared is not None and bool(cleared.any()):
+            self.clear(cleared.reshape(-1), next_tensordict[keys.POSE][:, :2])
         return self._write(next_tensordict)
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase
@@ -321,9 +405,9 @@ class SemanticMap(Transform):
     def clear(self, mask: torch.Tensor, xy: torch.Tensor) -> None:
         """Start a fresh map, centred on ``xy`` (B, 2), for the envs in ``mask`` (B,)."""
         b = mask.shape[0]
-        for flat in (self._g, self._l, self._p) + ((self._hg, self._hl, self._hp)
-                                                   if self.height else ()):
-            flat.view(b, -1)[mask] = 0
+        for name in ("global_flat", "window_flat", "pooled_flat") + (
+                _HEIGHT_PLANES if self.height else ()):
+            getattr(self, name).view(b, -1)[mask] = 0
         centre = xy - self.m * self.res  # the agent sits in the global map's middle
         self.origin = torch.where(mask[:, None], centre, self.origin)
         self.steps = torch.where(mask, 0, self.steps)

@@ -20,17 +20,6 @@ backbone, map size, ...); :class:`ActorCritic` builds it as TensorDict modules:
 
 The trunk is run once per sample and read by both heads (PPO updates run it with
 gradients, then the loss's actor and critic read ``hidden``).
-
->>> import torch
->>> from tensordict import TensorDict
->>> ac = ActorCritic(PolicySpec(obs="compressed", action="continuous", network="semexp",
-...                             pool=1))
->>> td = TensorDict({"map_rgb": torch.zeros(3, 3, 240, 240, dtype=torch.uint8),
-...                  "orientation": torch.zeros(3, dtype=torch.long),
-...                  "goal_category": torch.zeros(3, dtype=torch.long)}, [3])
->>> out = ac.policy(td)
->>> out["goal"].shape, bool(((out["goal"] > 0) & (out["goal"] < 1)).all())
-(torch.Size([3, 2]), True)
 """
 
 from __future__ import annotations
@@ -47,8 +36,8 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 from torchrl.modules import MaskedCategorical, ProbabilisticActor, ValueOperator
 
 from torchnav import keys
+from torchnav.nav.candidate_goal import corner_candidates
 from torchnav.policy.beta import IndependentBeta
-from torchnav.policy.candidate_goal import corner_candidates
 from torchnav.policy.frontier_candidates import NUM_FRONTIER_FEATURES
 from torchnav.policy.map_encoder import MapEncoder
 from torchnav.policy.sigmoid_gaussian import IndependentSigmoidGaussian
@@ -61,7 +50,38 @@ GOAL_DISTRIBUTIONS = ("beta", "beta_free", "sigmoid_gaussian")  # of the continu
 
 @dataclass(frozen=True)
 class PolicySpec:
-    """What a checkpoint's network is: every field must match to load it."""
+    """What a checkpoint's network is: every field must match to load it.
+
+    Args:
+        obs: map encoding, one of :data:`OBSERVATIONS`: ``"standard"`` or ``"height"``
+            (``map_std``, 24 channels) or ``"compressed"`` (``map_rgb``, 3 channels).
+        action: action space, one of :data:`ACTIONS`: ``"continuous"`` (a ``goal`` in
+            [0, 1]^2), ``"discrete"`` (``goal_index`` into ``candidates``) or
+            ``"frontier"`` (``goal_index`` into the frontier slots).
+        goal_distribution: distribution of the continuous goal, one of
+            :data:`GOAL_DISTRIBUTIONS` (see the module doc).
+        network: map backbone, one of ``backbones.NETWORKS`` (``"resnet18"``,
+            ``"vit"``, ``"semexp"``).
+        map_size: side of the map observation, cells.
+        pool: max-pool factor of the map before the backbone (divides ``map_size``).
+        hidden: width of the trunk's output features.
+        candidates: the discrete action's fixed goals, (row, col) fractions of the
+            local map; default: the four map corners.
+        num_frontiers: frontier slots of the frontier action.
+        patches_per_side: ViT only: the map is cut into ``patches_per_side`` ^ 2
+            patches.
+        vit_layers: ViT only: transformer layers.
+        vit_heads: ViT only: attention heads.
+        vit_width: ViT only: token width.
+        vit_mlp: ViT only: hidden width of the MLP blocks.
+
+    Examples:
+        >>> spec = PolicySpec(action="discrete", network="semexp")
+        >>> spec.action_key, spec.num_choices
+        ('goal_index', 4)
+        >>> spec.mismatch(PolicySpec(action="discrete", network="resnet18").as_dict())
+        ['network']
+    """
 
     obs: str = "compressed"  # one of OBSERVATIONS
     action: str = "continuous"  # one of ACTIONS
@@ -112,7 +132,17 @@ class BetaHead(nn.Module):
     """hidden -> Beta concentrations of the two goal coordinates: ``1 + softplus``
     (unimodal, starts near uniform) or, with ``free``, ``exp`` of a zero-initialised
     layer (starts exactly uniform; below 1 is U-shaped), log-concentrations clamped to
-    [-3, 3]."""
+    [-3, 3].
+
+    Args:
+        hidden: width of the input features.
+        free: use the free (``exp``) parameterisation instead of ``1 + softplus``.
+
+    Examples:
+        >>> c1, c0 = BetaHead(8, free=True)(torch.randn(3, 8))
+        >>> c1.shape, bool((c1 == 1).all() and (c0 == 1).all())  # uniform at the start
+        (torch.Size([3, 2]), True)
+    """
 
     def __init__(self, hidden: int, free: bool = False):
         super().__init__()
@@ -133,7 +163,16 @@ class BetaHead(nn.Module):
 
 class SigmoidGaussianHead(nn.Module):
     """hidden -> loc and scale of the Gaussian under SemExp's sigmoid goal; the log std
-    is one learned parameter per coordinate, as SemExp's DiagGaussian."""
+    is one learned parameter per coordinate, as SemExp's DiagGaussian.
+
+    Args:
+        hidden: width of the input features.
+
+    Examples:
+        >>> loc, scale = SigmoidGaussianHead(8)(torch.randn(3, 8))
+        >>> loc.shape, scale.tolist()[0]  # the std starts at 1
+        (torch.Size([3, 2]), [1.0, 1.0])
+    """
 
     def __init__(self, hidden: int):
         super().__init__()
@@ -146,7 +185,17 @@ class SigmoidGaussianHead(nn.Module):
 
 
 class FrontierHead(nn.Module):
-    """(hidden, per-slot features) -> one logit per frontier slot."""
+    """(hidden, per-slot features) -> one logit per frontier slot.
+
+    Args:
+        hidden: width of the trunk features; each slot has ``NUM_FRONTIER_FEATURES``
+            features of its own.
+
+    Examples:
+        >>> head = FrontierHead(8)
+        >>> head(torch.randn(2, 8), torch.randn(2, 5, NUM_FRONTIER_FEATURES)).shape
+        torch.Size([2, 5])
+    """
 
     def __init__(self, hidden: int):
         super().__init__()
@@ -191,7 +240,22 @@ def _actor(spec: PolicySpec) -> ProbabilisticActor:
 class ActorCritic(nn.Module):
     """Trunk, actor and critic of one :class:`PolicySpec`; see the module doc.
 
-    ``weights``: a local file of pretrained backbone weights (see ``backbones``)."""
+    Args:
+        spec: the architecture.
+        weights: a local file of pretrained backbone weights (see ``backbones``); None
+            keeps the backbone's random initialisation.
+
+    Examples:
+        >>> from tensordict import TensorDict
+        >>> ac = ActorCritic(PolicySpec(obs="compressed", action="continuous", network="semexp",
+        ...                             pool=1))
+        >>> td = TensorDict({"map_rgb": torch.zeros(3, 3, 240, 240, dtype=torch.uint8),
+        ...                  "orientation": torch.zeros(3, dtype=torch.long),
+        ...                  "goal_category": torch.zeros(3, dtype=torch.long)}, [3])
+        >>> out = ac.policy(td)
+        >>> out["goal"].shape, bool(((out["goal"] > 0) & (out["goal"] < 1)).all())
+        (torch.Size([3, 2]), True)
+    """
 
     def __init__(self, spec: PolicySpec, weights: str | None = None):
         super().__init__()

@@ -4,12 +4,6 @@ It reads the true camera state and the scene tensors of the ObjectNavEnv it sits
 and writes ``rgb``, ``depth``, ``semantic_gt`` and ``instance_gt`` at reset and at
 every step. Optional noise: multiplicative Gaussian depth noise (``depth_noise_std``
 times the depth) and additive Gaussian RGB noise (``rgb_noise_std`` in 0..255 units).
-
->>> from torchrl.envs import TransformedEnv
->>> from torchnav.sim.env import ObjectNavEnv
->>> env = TransformedEnv(ObjectNavEnv("val_mini", num_envs=2), RenderRGBD())
->>> env.reset()["rgb"].shape
-torch.Size([2, 120, 160, 3])
 """
 
 from __future__ import annotations
@@ -26,7 +20,24 @@ from torchnav.sim.renderer import Renderer, RenderSettings
 
 
 class RenderRGBD(Transform):
-    """Render the agent's RGB-D camera and ground-truth labels (batched, any device)."""
+    """Render the agent's RGB-D camera and ground-truth labels (batched, any device).
+
+    Args:
+        camera: the agent's camera (image size, field of view, mounting, depth range).
+        settings: renderer options (candidates, pass sizes, out-of-range depth).
+        compile: if True, ``torch.compile`` the renderer's stages.
+        depth_noise_std: std of the multiplicative Gaussian depth noise, as a fraction of
+            the depth (>= 0; noisy depths are clipped to the camera's range).
+        rgb_noise_std: std of the additive Gaussian RGB noise in 0..255 units (>= 0).
+        seed: seed of the noise generator.
+
+    Examples:
+        >>> from torchrl.envs import TransformedEnv
+        >>> from torchnav.sim.env import ObjectNavEnv
+        >>> env = TransformedEnv(ObjectNavEnv("val_mini", num_envs=2), RenderRGBD())
+        >>> env.reset()["rgb"].shape
+        torch.Size([2, 120, 160, 3])
+    """
 
     def __init__(self, camera: Camera = Camera(), settings: RenderSettings = RenderSettings(),
                  compile: bool = False, depth_noise_std: float = 0.0, rgb_noise_std: float = 0.0,
@@ -41,6 +52,22 @@ class RenderRGBD(Transform):
         self.depth_noise_std, self.rgb_noise_std = depth_noise_std, rgb_noise_std
         self._seed = seed
         self._gen: torch.Generator | None = None
+
+    def clone(self) -> RenderRGBD:
+        twin = super().clone()
+        if self._gen is not None:  # the copy draws its own noise, from the same state
+            twin._gen = torch.Generator(device=self._gen.device)
+            twin._gen.set_state(self._gen.get_state())
+        return twin
+
+    def get_extra_state(self) -> dict:
+        return {} if self._gen is None else {"noise_rng": self._gen.get_state(),
+                                             "device": str(self._gen.device)}
+
+    def set_extra_state(self, state: dict) -> None:
+        if state:
+            self._gen = torch.Generator(device=state["device"])
+            self._gen.set_state(state["noise_rng"])
 
     def _base(self):
         parent = self.parent

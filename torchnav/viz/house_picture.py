@@ -12,10 +12,10 @@ import cv2
 import numpy as np
 
 from torchnav.categories import CATEGORIES, NUM_CATEGORIES
+from torchnav.colors import ROOM_COLORS, colorize_depth, colorize_semantic, semantic_colors
 from torchnav.sim.geodesic import instance_mask
 from torchnav.sim.occupancy import NavGrid
 from torchnav.sim.scene import House
-from torchnav.viz.colors import ROOM_COLORS, colorize_depth, colorize_semantic, semantic_colors
 
 
 def topdown(house: House, grid: NavGrid, storey: int = 0, region: np.ndarray | None = None,

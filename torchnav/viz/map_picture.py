@@ -1,7 +1,7 @@
 """Pictures of the semantic map: map to colour image, frames beside the map, videos.
 
 Map colours are those of the compressed map (``torchnav.perception.map_rgb``; the
-category colours of ``torchnav.viz.colors``), drawn north up.
+category colours of ``torchnav.colors``), drawn north up.
 
 >>> import torch
 >>> local = torch.zeros(20, 4, 4, dtype=torch.uint8); local[1] = 1; local[0, 0, 0] = 1
@@ -19,8 +19,8 @@ import numpy as np
 import torch
 from PIL import Image
 
+from torchnav.colors import colorize_semantic
 from torchnav.perception.map_rgb import encode_map_rgb
-from torchnav.viz.colors import colorize_semantic
 from torchnav.viz.house_picture import side_by_side
 
 

@@ -1,43 +1,41 @@
 """What a frontier slot earns in its goal step, by the kind of frontier chosen.
 
-    python benchmarks/frontier_signal.py        # table + results/frontier_signal.txt
-    python benchmarks/frontier_signal.py --steps 4 --envs 2   # a quick look
+    python studies/ppo_proof_of_learning/probes/frontier_signal.py
+    # table + results/frontier_signal.txt; --steps 4 --envs 2: a quick look
 
-Runs the PPO training env of ``--experiment`` (default ``proof_of_learning_frontier``:
-the 8 largest frontier clusters, reward type 2, no test-time strategies, 64 train
-houses) with a uniformly random valid slot every goal step. Each goal step's chosen
-frontier is ranked among that step's valid ones by distance and by size; per group
-(the nearest, farthest, largest or smallest of two or more; the one valid frontier; all
-goal steps): m^2 explored, successes and reward per goal step, and the gap of the mean
-discounted return (``gamma`` 0.99) against all goal steps in units of the return's
-spread: the signal a policy that scores frontiers by their features has to learn from.
-``--policy NAME=PATH`` (repeatable) also reports, over the same goal steps with at least
-two valid slots, the mean probability a frontier policy gives each of the four kinds,
-against uniform choice's.
+Runs the PPO training env of the train_ppo config the hydra ``overrides`` name (default
+run 12's, ``RUN_ENVS[12]`` of ``study.py``: the 8 largest frontier clusters, reward type
+2, no test-time strategies, 64 train houses) with a uniformly random valid slot every
+goal step. Each goal step's chosen frontier is ranked among that step's valid ones by
+distance and by size; per group (the nearest, farthest, largest or smallest of two or
+more; the one valid frontier; all goal steps): m^2 explored, successes and reward per
+goal step, and the gap of the mean discounted return (``gamma`` 0.99) against all goal
+steps in units of the return's spread: the signal a policy that scores frontiers by their
+features has to learn from. ``--policy NAME=PATH`` (repeatable) also reports, over the
+same goal steps with at least two valid slots, the mean probability a frontier policy
+gives each of the four kinds, against uniform choice's.
 
-    python benchmarks/frontier_signal.py --policy after=outputs/train/<run>/policy.pt
+    python studies/ppo_proof_of_learning/probes/frontier_signal.py \
+        --policy after=outputs/train/<run>/policy.pt
 """
 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import torch
 from goal_step_rollout import discounted_returns, goal_step_rows, policies_from_args
-from report import machine, report_text
+from study import RESULTS, RUN_ENVS, machine, report_text
 from tensordict import TensorDictBase
 
 from torchnav import keys
 from torchnav.perception.map_observation import MapObservation
 from torchnav.policy.actor_critic import ActorCritic
 
-ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "benchmarks" / "results" / "frontier_signal.txt"
 GROUPS = ("nearest", "farthest", "largest", "smallest")
 
 
-def frontier_steps(experiment: str, envs: int, steps: int, seed: int,
+def frontier_steps(overrides: list[str], envs: int, steps: int, seed: int,
                    policies: dict[str, ActorCritic]) -> torch.Tensor:
     """Return (steps, envs, 8 + 4 P) rows of uniformly random valid frontier slots: valid
     slots, distance rank and size rank of the chosen one among them (0 = nearest /
@@ -69,13 +67,12 @@ def frontier_steps(experiment: str, envs: int, steps: int, seed: int,
                             nxt[keys.SUCCESS].float(), nxt["reward"][:, 0],
                             nxt["done"][:, 0].float()], 1), *probs], 1)
 
-    return goal_step_rows([f"experiment={experiment}"], envs, steps, seed, act, row,
-                          experiment)
+    return goal_step_rows(overrides, envs, steps, seed, act, row, "frontier slots")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--experiment", default="proof_of_learning_frontier")
+    ap.add_argument("overrides", nargs="*", help="train_ppo overrides (default: run 12's)")
     ap.add_argument("--envs", type=int, default=8)
     ap.add_argument("--steps", type=int, default=60)
     ap.add_argument("--seed", type=int, default=5)
@@ -86,7 +83,9 @@ def main() -> None:
     bad = {n: ac.spec.action for n, ac in policies.items() if ac.spec.action != "frontier"}
     if bad:
         ap.error(f"--policy {bad}: action must be 'frontier'")
-    r = frontier_steps(args.experiment, args.envs, args.steps, args.seed, policies)
+    name = " ".join(args.overrides) or "run 12 (proof_of_learning_frontier)"
+    r = frontier_steps(args.overrides or RUN_ENVS[12], args.envs, args.steps, args.seed,
+                       policies)
     tail = min(15, args.steps - 1)
     ret = discounted_returns(r[..., 6], r[..., 7], args.gamma)[:-tail]
     r = r[:-tail]
@@ -97,7 +96,7 @@ def main() -> None:
     rows = [[g, int(m.sum()), f"{r[..., 3][m].mean():.2f}", f"{r[..., 4][m].mean():.2f}",
              f"{100 * r[..., 5][m].mean():.1f}", f"{r[..., 6][m].mean():.3f}",
              f"{(ret[m].mean() - ret.mean()) / ret.std():+.3f}"] for g, m in groups.items()]
-    title = (f"Frontier slots of {args.experiment} under uniform valid choice, {machine()}, "
+    title = (f"Frontier slots of {name} under uniform valid choice, {machine()}, "
              f"{args.envs} envs x {args.steps} goal steps (last {tail} left out of the "
              f"returns), seed {args.seed}, mean valid slots {r[..., 0].mean():.1f}")
     text = report_text(title, ["chosen frontier", "goal steps", "distance (m)",
@@ -111,7 +110,7 @@ def main() -> None:
         text += "\n" + report_text("Frontier policies over the goal steps with two or more "
                                    "valid slots: mean probability of each kind",
                                    ["policy"] + [f"p({g})" for g in GROUPS], prows)
-    RESULTS.write_text(text)
+    (RESULTS / "frontier_signal.txt").write_text(text)
     print(text)
 
 

@@ -1,43 +1,41 @@
 """How much a corner choice moves the explored area of its goal step, with and without
 the test-time strategies in the training envs.
 
-    python benchmarks/goal_choice_signal.py          # table + results/goal_choice_signal.txt
-    python benchmarks/goal_choice_signal.py --steps 4 --envs 2   # a quick look
-    python benchmarks/goal_choice_signal.py --policy run5=outputs/train/<run>/policy.pt
+    python studies/ppo_proof_of_learning/probes/goal_choice_signal.py
+    # table + results/goal_choice_signal.txt; --steps 4 --envs 2: a quick look
+    python studies/ppo_proof_of_learning/probes/goal_choice_signal.py \
+        --policy run5=outputs/train/<run>/policy.pt
 
-Runs the PPO training env of ``experiment=proof_of_learning_plain_train`` (the four
-local-map corners, reward type 1, gt detector, 64 train houses) with uniformly random
-corners for ``--steps`` goal steps of 25 low-level steps in each of ``--envs`` envs, once
-with ``train.enhance`` all on (as proof-of-learning runs 1-4 trained) and once all off
-(the default since). For every goal step it reads the explored fraction of the local
-map's quadrant the chosen corner lies in and of the other three, and the m^2 the step
-explored and its reward (also averaged per corner, for a corner that is better whatever
-the map). A PPO policy can only learn a corner choice whose consequence shows in its
-reward: where the least- and the most-explored quadrant explore alike, and the slope of
-the explored area on the chosen quadrant's explored fraction (above the mean of the four; least
-squares with the mean fraction and the episode step as covariates) is near 0, the map
-holds nothing to learn. ``--policy NAME=PATH`` (repeatable) also reports, over the
-strategies-off goal steps, the mean probability a trained corner policy gives the
-least- and the most-explored quadrant's corner, and each corner.
+Runs the PPO training env of run 5 (``RUN_ENVS[5]`` of ``study.py``, the env of the
+former ``proof_of_learning_plain_train``: the four local-map corners, reward type 1, gt
+detector, 64 train houses) with uniformly random corners for ``--steps`` goal steps of 25
+low-level steps in each of ``--envs`` envs, once with ``train.enhance`` all on (as
+proof-of-learning runs 1-4 trained) and once all off (the default since). For every goal
+step it reads the explored fraction of the local map's quadrant the chosen corner lies in
+and of the other three, and the m^2 the step explored and its reward (also averaged per
+corner, for a corner that is better whatever the map). A PPO policy can only learn a
+corner choice whose consequence shows in its reward: where the least- and the
+most-explored quadrant explore alike, and the slope of the explored area on the chosen
+quadrant's explored fraction (above the mean of the four; least squares with the mean
+fraction and the episode step as covariates) is near 0, the map holds nothing to learn.
+``--policy NAME=PATH`` (repeatable) also reports, over the strategies-off goal steps, the
+mean probability a trained corner policy gives the least- and the most-explored
+quadrant's corner, and each corner.
 """
 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import torch
 from goal_step_rollout import goal_step_rows, policies_from_args
-from report import machine, report_text
+from study import RESULTS, RUN_ENVS, machine, report_text
 from tensordict import TensorDictBase
 
 from torchnav import keys
 from torchnav.nav.unexplored_corner_goal import quadrant_explored
 from torchnav.perception.map_observation import MapObservation
 from torchnav.policy.actor_critic import ActorCritic
-
-ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "benchmarks" / "results" / "goal_choice_signal.txt"
 
 
 def goal_steps(enhance: bool, envs: int, steps: int, seed: int,
@@ -65,7 +63,7 @@ def goal_steps(enhance: bool, envs: int, steps: int, seed: int,
                                        p.gather(1, q.argmax(1, True)), p], 1))
         return torch.cat(cols, 1)
 
-    overrides = ["experiment=proof_of_learning_plain_train"] + [
+    overrides = RUN_ENVS[5] + [
         f"train.enhance.{k}={enhance}" for k in ("untrap", "dynamic_goal", "remapping")]
     rows = goal_step_rows(overrides, envs, steps, seed, act, row,
                           f"enhance {'on' if enhance else 'off'}").flatten(0, 1)
@@ -111,7 +109,7 @@ def main() -> None:
                   " ".join(f"{x:.2f}" for x in p[:, 2:].mean(0))] for n, p in probs.items()]
         text += "\n" + report_text("Trained corner policies over the strategies-off goal "
                                    "steps", header, table)
-    RESULTS.write_text(text)
+    (RESULTS / "goal_choice_signal.txt").write_text(text)
     print(text)
 
 

@@ -1,32 +1,32 @@
 """Where continuous goal policies send their goals, over the same goal steps.
 
-    python benchmarks/goal_spread.py --policy before=outputs/train/<run>/policy_init.pt \
+    python studies/ppo_proof_of_learning/probes/goal_spread.py \
+        --policy before=outputs/train/<run>/policy_init.pt \
         --policy after=outputs/train/<run>/policy.pt      # table + results/goal_spread.txt
 
-Runs the PPO training env of ``--experiment`` with uniform random goals (the random-goal
-policy's rule) and, at each goal step's observation, draws ``--samples`` goals from every
-``--policy`` (continuous action). Reported per policy, with uniform goals as the
-reference row: the share of far goals (more than 0.3 of the local map from its centre,
-the agent, in either coordinate: 3.6 m at M = 240), the mean distance of a goal from the
-centre, the mean distance of each observation's mean goal from the centre (a shift to
-one side) and that mean goal's sd over observations (how much the choice depends on the
-map), all in fractions of the local map's side.
+Runs the PPO training env of ``--experiment`` (default run 14's; this study's experiments
+included) with uniform random goals (the random-goal policy's rule) and, at each goal
+step's observation, draws ``--samples`` goals from every ``--policy`` (continuous
+action). Reported per policy, with uniform goals as the reference row: the share of far
+goals (more than 0.3 of the local map from its centre, the agent, in either coordinate:
+3.6 m at M = 240), the mean distance of a goal from the centre, the mean distance of each
+observation's mean goal from the centre (a shift to one side) and that mean goal's sd
+over observations (how much the choice depends on the map), all in fractions of the local
+map's side.
 """
 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import torch
 from goal_step_rollout import goal_step_rows, policies_from_args
-from report import machine, report_text
+from study import RESULTS, machine, report_text
 from tensordict import TensorDictBase
 
 from torchnav import keys
 from torchnav.policy.actor_critic import ActorCritic
 
-RESULTS = Path(__file__).resolve().parent / "results" / "goal_spread.txt"
 FAR = 0.3
 
 
@@ -84,7 +84,7 @@ def main() -> None:
     text = report_text(title, ["policy", f"far share (> {FAR} off centre)",
                                "goal distance from centre", "mean goal's distance",
                                "mean goal's sd over observations"], rows)
-    RESULTS.write_text(text)
+    (RESULTS / "goal_spread.txt").write_text(text)
     print(text)
 
 

@@ -1,36 +1,34 @@
-"""Goal steps of a PPO training env under a hand-made goal rule, for the signal benchmarks.
+"""Goal steps of a PPO training env under a hand-made goal rule, for the signal probes.
 
     from goal_step_rollout import goal_step_rows
-    rows = goal_step_rows(["experiment=proof_of_learning_plain_train"], envs=2, steps=3,
+    rows = goal_step_rows(["experiment=proof_of_learning_beta_free"], envs=2, steps=3,
                           seed=5, act=..., row=...)   # (3, 2, F)
 
 Builds the envs ``train_ppo`` trains in for the given hydra overrides (its split, houses,
-reward, strategies), lets ``act(td, generator)`` set each goal step's action, and stacks
-``row(td, next_td)`` of every step: ``td`` a copy of the observation the step started
-from (with the action), ``next_td`` the one it ended on. An env whose episode ends is
-reset in place, so the rows run on across episodes (``done`` marks the last step);
-``discounted_returns`` sums their rewards to each episode's end.
+reward, strategies; this study's experiments included: ``study.compose_config``), lets
+``act(td, generator)`` set each goal step's action, and stacks ``row(td, next_td)`` of
+every step: ``td`` a copy of the observation the step started from (with the action),
+``next_td`` the one it ended on. An env whose episode ends is reset in place, so the rows
+run on across episodes (``done`` marks the last step); ``discounted_returns`` sums their
+rewards to each episode's end.
 """
 
 from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
-from pathlib import Path
+from dataclasses import replace
 
 import torch
-from hydra import compose, initialize_config_dir
+from study import compose_config
 from tensordict import TensorDictBase
 from torchrl.envs.utils import step_mdp
 from tqdm import tqdm
 
+from torchnav.chains import policy_env, policy_spec
 from torchnav.policy.actor_critic import ActorCritic
 from torchnav.policy.checkpoint import load_actor_critic
-from torchnav.policy.config_objects import policy_spec
-from torchnav.policy.policy_env import policy_env
-from torchnav.policy.trainer import training_env_options
-
-CONF = Path(__file__).resolve().parents[1] / "conf"
+from torchnav.training import training_env_options
 
 
 def goal_step_rows(overrides: list[str], envs: int, steps: int, seed: int,
@@ -38,9 +36,9 @@ def goal_step_rows(overrides: list[str], envs: int, steps: int, seed: int,
                    row: Callable[[TensorDictBase, TensorDictBase], torch.Tensor],
                    desc: str = "goal steps") -> torch.Tensor:
     """Return (steps, envs, F): ``row`` of each goal step; see the module doc."""
-    with initialize_config_dir(str(CONF), version_base=None):
-        cfg = compose("train_ppo", overrides=overrides)
-    env = policy_env(policy_spec(cfg), num_envs=envs, **training_env_options(cfg))
+    cfg = compose_config("train_ppo", overrides)
+    options, reward = training_env_options(cfg)
+    env = policy_env(policy_spec(cfg), replace(options, num_envs=envs), **reward)
     env.set_seed(seed)
     gen = torch.Generator().manual_seed(seed)
     td, rows = env.reset(), []

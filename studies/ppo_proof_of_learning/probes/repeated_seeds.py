@@ -1,13 +1,15 @@
 """SR and SPL of stochastic goal policies over several seeds of one small split, pooled.
 
-    python benchmarks/repeated_seeds.py --policy before=outputs/train/<run>/policy_init.pt \
+    python studies/ppo_proof_of_learning/probes/repeated_seeds.py \
+        --policy before=outputs/train/<run>/policy_init.pt \
         --policy after=outputs/train/<run>/policy.pt
     # table + results/repeated_seeds_val_mini_none_s0-4.{txt,png}
 
 A sampled policy's SR on 50 episodes is one draw of its action noise: run 14's policies
-and random goal move by 0.08-0.16 across 10 seeds. This runs ``recipes/evaluate.py`` for
-every ``--policy`` (a policy.pt, ``policy=rl``, actions sampled) and for the random-goal
-policy at seeds ``--first-seed`` .. ``--first-seed`` + ``--seeds`` - 1 on ``--split`` with
+and random goal move by 0.08-0.16 across 10 seeds. This runs an evaluation
+(:func:`torchnav.evaluation.evaluate`, as ``recipes/evaluate.py`` does) for every
+``--policy`` (a policy.pt, ``policy=rl``, actions sampled) and for the random-goal policy
+at seeds ``--first-seed`` .. ``--first-seed`` + ``--seeds`` - 1 on ``--split`` with
 ``--enhance`` (default: none, as PPO trains), each run in ``--out``/<name>-s<seed> (a run
 already there is resumed, not redone). An episode's value is its mean over the seeds, so
 the table's CIs and paired sign tests (:mod:`torchnav.eval.paired`) count episodes, not
@@ -17,21 +19,13 @@ runs. The picture shows every seed's SR beside the pooled one.
 from __future__ import annotations
 
 import argparse
-import importlib.util
-import json
 from pathlib import Path
 
-from hydra import compose, initialize_config_dir
-from report import machine, write_report
+from study import RESULTS, compose_config, machine, write_report
 
 from torchnav.eval.paired import compare, episode_means, pooled_summary
+from torchnav.evaluation import evaluate
 from torchnav.sim.scene_store import SceneStore
-
-ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "benchmarks" / "results"
-_spec = importlib.util.spec_from_file_location("evaluate", ROOT / "recipes" / "evaluate.py")
-evaluate = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(evaluate)
 
 
 def seed_runs(policies: dict[str, list[str]], seeds: range, out: Path, split: str,
@@ -43,12 +37,10 @@ def seed_runs(policies: dict[str, list[str]], seeds: range, out: Path, split: st
         runs[name] = []
         for seed in seeds:
             run_dir = out / f"{name}-s{seed}"
-            with initialize_config_dir(str(ROOT / "conf"), version_base=None):
-                cfg = compose("evaluate", overrides=[
-                    *overrides, f"eval={split}", f"enhance={enhance}", f"seed={seed}",
-                    f"out_dir={run_dir}", f"threads={threads}", "progress=false"])
-            evaluate.evaluate(cfg, store)
-            sr = json.loads((run_dir / "summary.json").read_text())["SR"]
+            cfg = compose_config("evaluate", [
+                *overrides, f"eval={split}", f"enhance={enhance}", f"seed={seed}",
+                f"out_dir={run_dir}", f"threads={threads}", "progress=false"])
+            sr = evaluate(cfg, store).summary["SR"]
             print(f"{name}, seed {seed}: SR {sr:.3f}")
             runs[name].append(run_dir)
     return runs

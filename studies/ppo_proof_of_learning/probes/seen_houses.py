@@ -1,16 +1,17 @@
 """SR and SPL of goal policies on fresh episodes in the houses a PPO run trained in.
 
-    python benchmarks/seen_houses.py --policy before=outputs/train/<run>/policy_init.pt \
+    python studies/ppo_proof_of_learning/probes/seen_houses.py \
+        --policy before=outputs/train/<run>/policy_init.pt \
         --policy after=outputs/train/<run>/policy.pt     # table + results/seen_houses.txt
 
 Draws ``--episodes`` episodes with SemExp's sampling rule from the training houses of
-``--experiment`` (its ``train.num_scenes`` first train houses) at ``--seed``, which is
-not the training run's seed, so the houses are seen and the episodes are new. Every
-``--policy`` (a policy.pt; actions sampled; its env built from its own stored network
-settings) and the random-goal policy run those same episodes in the training envs (the
-training's test-time strategies: none by default), so the runs pair episode by episode.
-Set beside a val evaluation of the same policies, this says whether what a run gained
-in training holds on unseen houses.
+``--experiment`` (default run 14's; this study's experiments included; its
+``train.num_scenes`` first train houses) at ``--seed``, which is not the training run's
+seed, so the houses are seen and the episodes are new. Every ``--policy`` (a policy.pt;
+actions sampled; its env built from its own stored network settings) and the random-goal
+policy run those same episodes in the training envs (the training's test-time strategies:
+none by default), so the runs pair episode by episode. Set beside a val evaluation of the
+same policies, this says whether what a run gained in training holds on unseen houses.
 """
 
 from __future__ import annotations
@@ -18,43 +19,37 @@ from __future__ import annotations
 import argparse
 import functools
 from dataclasses import replace
-from pathlib import Path
 
 import torch
-from goal_step_rollout import CONF, policies_from_args
-from hydra import compose, initialize_config_dir
-from report import machine, write_report
+from goal_step_rollout import policies_from_args
+from study import RESULTS, compose_config, machine, write_report
 
+from torchnav.chains import goal_policy, policy_env, policy_spec
 from torchnav.eval.metrics import episode_metrics, summarize
 from torchnav.eval.paired import compare
 from torchnav.eval.runner import objectnav_env, run_episodes, traces
-from torchnav.nav.navigation_env import goal_policy
-from torchnav.policy.config_objects import policy_spec
-from torchnav.policy.policy_env import policy_env
-from torchnav.policy.trainer import training_env_options
 from torchnav.sim.episode_source import EpisodeSource
 from torchnav.sim.scene_store import SceneStore
-
-RESULTS = Path(__file__).resolve().parent / "results" / "seen_houses.txt"
+from torchnav.training import training_env_options
 
 
 def successes_by_policy(experiment: str, policies: dict, episodes: int, envs: int,
                         seed: int) -> tuple[dict[str, dict[str, float]], dict[str, dict]]:
     """Return ({name: summary}, {name: per-episode success}) over one frozen episode list;
     ``policies`` maps names to ActorCritics, and ``random`` (the random-goal rule) is added."""
-    with initialize_config_dir(str(CONF), version_base=None):
-        cfg = compose("train_ppo", overrides=[f"experiment={experiment}", f"seed={seed}"])
-    options = training_env_options(cfg)
+    cfg = compose_config("train_ppo", [f"experiment={experiment}", f"seed={seed}"])
+    options, reward = training_env_options(cfg)
+    options = replace(options, num_envs=envs)
     store = SceneStore()
-    draw = EpisodeSource(options["split"], store, seed, num_scenes=options["num_scenes"])
+    draw = EpisodeSource(options.split, store, seed, num_scenes=options.num_scenes)
     frozen = [draw.next()[1] for _ in range(episodes)]
     runs = {n: (ac.spec, functools.partial(ac.act, sample=True)) for n, ac in policies.items()}
     runs["random"] = (replace(policy_spec(cfg), action="continuous"),  # it names a goal
                       goal_policy("random", cfg.mapping.map_size, seed))
     summaries, wins = {}, {}
     for name, (spec, act) in runs.items():
-        env = policy_env(spec, num_envs=envs, store=store, **options)  # the policy's own obs
-        objectnav_env(env).source = EpisodeSource(options["split"], store, seed,
+        env = policy_env(spec, options, **reward, store=store)  # the policy's own obs
+        objectnav_env(env).source = EpisodeSource(options.split, store, seed,
                                                   sample=False, episodes=frozen)
         torch.manual_seed(seed)
         recs = run_episodes(env, act, episodes, progress=True)
@@ -81,7 +76,7 @@ def main() -> None:
             for n, s in summaries.items()]
     title = (f"Goal policies on {args.episodes} new episodes in the training houses of "
              f"experiment={args.experiment} (seed {args.seed}), {machine()}")
-    print(write_report(RESULTS, title, ["policy", "SR", "SPL"]
+    print(write_report(RESULTS / "seen_houses.txt", title, ["policy", "SR", "SPL"]
                        + [f"won / lost vs {m} (p)" for m in names], rows))
 
 

@@ -1,40 +1,38 @@
 """What the std of SemExp's sigmoid-Gaussian goal earns, and how much of it a policy
 gradient sees.
 
-    python benchmarks/std_signal.py                 # table + results/std_signal.txt
-    python benchmarks/std_signal.py --steps 4 --envs 2 --stds 1   # a quick look
+    python studies/ppo_proof_of_learning/probes/std_signal.py
+    # table + results/std_signal.txt; --steps 4 --envs 2 --stds 1: a quick look
 
-Runs the PPO training env of ``experiment=proof_of_learning_sigmoid_gaussian`` (64 train
-houses, no test-time strategies, gt detector) with goals ``sigmoid(z)``, ``z ~ N(0, s^2)``
-per local-map coordinate, for each ``s`` of ``--stds``: the untrained policy's rule at
-``s = 1``, with its state-dependent mean left at 0. For every goal step it records the
-m^2 the step explored, whether it succeeded, its rewards and ``e = z / s``. Reported
-per ``s``: m^2, success and both reward types per goal step; m^2 of a goal step by how
-far its own goal lies out (``|e|^2``, both coordinates), which is what a one-step credit
-can see; and the per-sample signal-to-noise ratio of the policy gradient on ``log s``,
-mean / sd of ``A * (|e|^2 - 2)`` with ``A`` the discounted return (type 1, type 2,
-explored area alone) standardised over all steps, at ``gamma`` 0 and 0.99 (no baseline:
-a critic removes the share of the noise it predicts). PPO moves a
-state-independent parameter like ``log s`` by about its learning rate per Adam step only
-while this gradient keeps its sign, so a ratio near 0 means ``s`` drifts however much a
-larger ``s`` would pay.
+Runs the PPO training env of run 8 (``RUN_ENVS[8]`` of ``study.py``, the env of the
+former ``proof_of_learning_sigmoid_gaussian``: 64 train houses, reward type 2, no
+test-time strategies, gt detector) with goals ``sigmoid(z)``, ``z ~ N(0, s^2)`` per
+local-map coordinate, for each ``s`` of ``--stds``: the untrained policy's rule at
+``s = 1``, with its state-dependent mean left at 0. For every goal step it records the m^2 the
+step explored, whether it succeeded, its rewards and ``e = z / s``. Reported per ``s``:
+m^2, success and both reward types per goal step; m^2 of a goal step by how far its own
+goal lies out (``|e|^2``, both coordinates), which is what a one-step credit can see; and
+the per-sample signal-to-noise ratio of the policy gradient on ``log s``, mean / sd of
+``A * (|e|^2 - 2)`` with ``A`` the discounted return (type 1, type 2, explored area
+alone) standardised over all steps, at ``gamma`` 0 and 0.99 (no baseline: a critic
+removes the share of the noise it predicts). PPO moves a state-independent parameter like
+``log s`` by about its learning rate per Adam step only while this gradient keeps its
+sign, so a ratio near 0 means ``s`` drifts however much a larger ``s`` would pay.
 """
 
 from __future__ import annotations
 
 import argparse
 from itertools import pairwise
-from pathlib import Path
 
 import torch
 from goal_step_rollout import discounted_returns, goal_step_rows
-from report import machine, report_text
+from study import RESULTS, RUN_ENVS, machine, report_text
 from tensordict import TensorDictBase
 
 from torchnav import keys
 from torchnav.rewards import ObjectNavReward
 
-RESULTS = Path(__file__).resolve().parent / "results" / "std_signal.txt"
 REWARDS = {"type1": ObjectNavReward("type1"), "type2": ObjectNavReward("type2"),
            "area": ObjectNavReward("type2", success=0.0, step_penalty=0.0)}
 E2_BINS = (0.0, 0.5, 1.0, 2.0, 4.0, float("inf"))
@@ -53,8 +51,7 @@ def std_steps(s: float, envs: int, steps: int, seed: int) -> torch.Tensor:
                             nxt[keys.SUCCESS].float(), nxt["done"][:, 0].float()]
                            + [r.reward(td, nxt) for r in REWARDS.values()], 1)
 
-    return goal_step_rows(["experiment=proof_of_learning_sigmoid_gaussian"], envs, steps,
-                          seed, act, row, f"s = {s:g}")
+    return goal_step_rows(RUN_ENVS[8], envs, steps, seed, act, row, f"s = {s:g}")
 
 
 def gradient_snr(e2: torch.Tensor, ret: torch.Tensor) -> float:
@@ -97,7 +94,7 @@ def main() -> None:
     text = report_text(f"Sigmoid-Gaussian std and its policy-gradient signal, {machine()}, "
                        f"{args.envs} envs x {args.steps} goal steps, seed {args.seed}",
                        header, rows)
-    RESULTS.write_text(text)
+    (RESULTS / "std_signal.txt").write_text(text)
     print(text)
 
 

@@ -1,0 +1,132 @@
+"""``evaluate``: run (or resume) one evaluation that a config describes; the library's
+entry point for recipes, benchmarks, tests and studies.
+
+The config is ``conf/evaluate.yaml``'s (groups ``detector``, ``mapping``, ``policy``,
+``enhance``, ``eval``; fields ``seed``, ``out_dir``, ``progress``, ``threads``). The
+chain comes from :mod:`torchnav.chains`; a heuristic policy (``policy=frontier`` ...)
+or a trained one (``policy=rl policy.checkpoint=...``) names the long-term goals.
+Results go to ``out_dir``: ``episodes.jsonl`` (one record per episode), the summary
+files of :func:`~torchnav.eval.summary.write_summary`, and ``episode.mp4`` with
+``eval.video``. A killed run started again with the same configuration continues
+where it stopped and ends with the same table; another configuration in the same
+``out_dir`` is refused.
+
+>>> import tempfile
+>>> from hydra import compose, initialize_config_dir
+>>> from torchnav.evaluation import CONFIG_DIR
+>>> with initialize_config_dir(str(CONFIG_DIR), version_base=None):
+...     cfg = compose("evaluate", overrides=["eval.num_episodes=2", "eval.macro_steps=5",
+...                   "eval.max_steps=10", "progress=false", f"out_dir={tempfile.mkdtemp()}"])
+>>> result = evaluate(cfg)
+>>> result.summary["episodes"], len(result.records), sorted(result.records[0])[:3]
+(2, 2, ['category', 'd_dts', 'd_spl'])
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from torchnav.chains import goal_policy, navigation_env, navigation_options, policy_env
+from torchnav.env_layers import transforms_of
+from torchnav.eval.results_store import ResultsStore
+from torchnav.eval.runner import iter_episodes, objectnav_env
+from torchnav.eval.summary import write_summary
+from torchnav.policy.actor_critic import ActorCritic
+from torchnav.policy.checkpoint import load_actor_critic
+from torchnav.sim.scene_store import SceneStore
+from torchnav.viz.episode_video import EpisodeVideo
+
+CONFIG_DIR = Path(__file__).resolve().parents[1] / "conf"
+VOLATILE = ("progress", "threads")  # how a run is watched, not what it computes
+
+
+@dataclass(frozen=True)
+class EvaluationResult:
+    """What an evaluation run wrote.
+
+    Args:
+        out_dir: the run's directory.
+        summary: the metrics (SR, SPL, DTS, D-SR, D-SPL, D-DTS, their ``_ci`` half-widths,
+            ``episodes``, ``name``) over every recorded episode.
+        records: the per-episode records, by episode index.
+        failures: episode outcome counts.
+        report: the printed table, outcomes and timing.
+    """
+
+    out_dir: Path
+    summary: dict
+    records: list[dict]
+    failures: dict[str, int]
+    report: str
+
+
+def rl_policy(cfg: DictConfig) -> ActorCritic:
+    """Return the trained actor-critic that ``policy=rl policy.checkpoint=...`` names."""
+    if not cfg.policy.checkpoint:
+        raise ValueError("policy=rl needs policy.checkpoint=<a policy.pt or checkpoint.pt "
+                         "written by recipes/train_ppo.py>")
+    ac = load_actor_critic(cfg.policy.checkpoint)
+    if ac.spec.map_size != cfg.mapping.map_size:
+        raise ValueError(f"mapping.map_size={cfg.mapping.map_size} but the checkpoint's "
+                         f"network takes map_size={ac.spec.map_size}: pick that mapping")
+    return ac.eval()
+
+
+def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> EvaluationResult:
+    """Run (or resume) the evaluation ``cfg`` describes; see the module doc.
+
+    Args:
+        cfg: the evaluation config.
+        store: a scene cache shared between runs of one process.
+    """
+    torch.set_num_threads(cfg.threads)
+    torch.manual_seed(cfg.seed)
+    e = cfg.eval
+    run_cfg = OmegaConf.to_container(cfg, resolve=True)
+    for k in VOLATILE:
+        run_cfg.pop(k)
+    run_cfg["eval"].pop("num_episodes")  # a run may be extended
+    results = ResultsStore(Path(cfg.out_dir), run_cfg)
+    options = navigation_options(cfg, e.split, e.num_envs, e.macro_steps, e.max_steps,
+                                 replan=e.replan, compile=e.compile, video=e.video)
+    if cfg.policy.name == "rl":
+        ac = rl_policy(cfg)
+        env = policy_env(ac.spec, options, store=store)
+        policy = functools.partial(ac.act, sample=cfg.policy.sample)
+    else:
+        env = navigation_env(options, store=store)
+        policy = goal_policy(cfg.policy.name, cfg.mapping.map_size, cfg.seed)
+    source = objectnav_env(env).source
+    total = len(source) if e.num_episodes is None else int(e.num_episodes)
+    if not 0 < total <= len(source):
+        raise ValueError(f"eval.num_episodes={e.num_episodes}: must be in 1..{len(source)}")
+    source.skip = {i for i in results.done if i < total} | set(range(total, len(source)))
+    todo = total - len(results.done & set(range(total)))
+    if results.done:
+        print(f"resuming {results.dir}: {total - todo} of {total} episodes already done")
+    t0, steps = time.perf_counter(), 0
+    if todo:
+        for rec in iter_episodes(env, policy, todo, progress=cfg.progress):
+            results.append(rec.as_row())
+            steps += rec.num_steps
+    wall = time.perf_counter() - t0
+    name = f"{cfg.policy.name} / {cfg.detector.name} / {cfg.mapping.name} / {cfg.enhance.name}"
+    summary, failures, table = write_summary(results, f"{name} / {e.split}")
+    outcomes = ", ".join(f"{k} {v}" for k, v in failures.items())
+    report = f"{table}\n\nepisode outcomes: {outcomes}"
+    videos = transforms_of(env, EpisodeVideo)
+    if videos and videos[0].frames:
+        written = videos[0].write(results.dir / "episode.mp4")
+        report += f"\nvideo of the first episode run: {written}"
+    if todo:
+        report += (f"\n\n{todo} episodes, {steps} low-level steps in {wall:.0f} s "
+                   f"({steps / wall:.0f} steps/s, B={e.num_envs})")
+    report += f"\nwrote {results.dir}/summary.md, summary.csv, summary.json, episodes.jsonl"
+    records = [results.records[i] for i in sorted(results.records)]
+    return EvaluationResult(results.dir, summary, records, failures, report)
