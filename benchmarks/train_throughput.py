@@ -21,10 +21,10 @@ import tempfile
 from pathlib import Path
 
 import torch
-from hydra import compose, initialize_config_dir
 from report import machine, write_report
 
 from torchnav.policy.learning_curve import read_scalars
+from torchnav.recipe_config import compose_config
 from torchnav.training import PPOTrainer
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -36,12 +36,11 @@ def measure(network: str, workers: int, envs: int, scenes: int, horizon: int,
     """Return env-steps/s and the collection / update seconds of one configuration."""
     out = Path(tempfile.mkdtemp()) / "run"
     frames = envs * horizon * (1 + iterations)
-    with initialize_config_dir(str(ROOT / "conf"), version_base=None):
-        cfg = compose("train_ppo", overrides=[
-            f"network={network}", f"train.workers={workers}", f"train.num_envs={envs}",
-            f"train.num_scenes={scenes}", f"train.horizon={horizon}",
-            f"train.total_frames={frames}", "train.eval_every=0", "progress=false",
-            f"out_dir={out}", f"threads={torch.get_num_threads()}"])
+    cfg = compose_config("train_ppo", [
+        f"network={network}", f"train.workers={workers}", f"train.num_envs={envs}",
+        f"train.num_scenes={scenes}", f"train.horizon={horizon}",
+        f"train.total_frames={frames}", "train.eval_every=0", "progress=false",
+        f"out_dir={out}", f"threads={torch.get_num_threads()}"])
     torch.set_num_threads(cfg.threads)
     PPOTrainer(cfg).run()
     logs = read_scalars(out / "logs")

@@ -5,7 +5,7 @@
     python recipes/evaluate.py policy=corner enhance=no_untrap mapping=m480
     python recipes/evaluate.py policy=rl policy.checkpoint=outputs/train/<run>/policy.pt
 
-Configuration: conf/evaluate.yaml and its groups. The work is
+Configuration: conf/evaluate/ (and the stage groups of conf/stages/). The work is
 :func:`torchnav.evaluation.evaluate` (results in ``out_dir``, resumable; see there).
 """
 
@@ -17,7 +17,7 @@ from omegaconf import DictConfig
 from torchnav.evaluation import evaluate
 
 
-@hydra.main(config_path="../conf", config_name="evaluate", version_base=None)
+@hydra.main(config_path="../conf/evaluate", config_name="evaluate", version_base=None)
 def main(cfg: DictConfig) -> None:
     print(evaluate(cfg).report)
 

@@ -5,8 +5,8 @@
     python recipes/train_ppo.py train.workers=2 train.total_frames=4000 network=semexp
     python recipes/train_ppo.py resume=true                      # continue the run in out_dir
 
-Configuration: conf/train_ppo.yaml, its groups and conf/experiment/ (one file per row of
-the study's policy, test-time, PPO-clipping and height-map tables). Writes to
+Configuration: conf/train_ppo/ (and conf/stages/), with conf/train_ppo/experiment/ (one
+file per row of the study's policy, test-time, PPO-clipping and height-map tables). Writes to
 ``out_dir``: ``checkpoint.pt`` (resumable), ``policy.pt``, ``logs/scalars/*.csv``,
 ``curve.png`` and ``config.json``. Evaluate the result with
 ``python recipes/evaluate.py policy=rl policy.checkpoint=<out_dir>/policy.pt``.
@@ -21,7 +21,7 @@ from omegaconf import DictConfig
 from torchnav.training import PPOTrainer
 
 
-@hydra.main(config_path="../conf", config_name="train_ppo", version_base=None)
+@hydra.main(config_path="../conf/train_ppo", config_name="train_ppo", version_base=None)
 def main(cfg: DictConfig) -> None:
     torch.set_num_threads(cfg.threads)
     trainer = PPOTrainer(cfg)

@@ -190,3 +190,27 @@ def test_a_sampled_source_is_used_though_it_holds_no_episodes(store):
     env = ObjectNavEnv(num_envs=1, source=src)
     env.reset()
     assert env.source is src and env.episodes[0].scene_id in src.scenes
+
+
+def test_reward_is_the_geodesic_progress_as_in_the_gymnasium_view(store):
+    """The TorchRL env and the gymnasium view agree on their default reward."""
+    import gymnasium
+
+    from torchnav.nav.oracle import GeodesicOracle
+
+    env = ObjectNavEnv("val_mini", store=store)
+    oracle = GeodesicOracle(env)
+    td = env.reset()
+    rewards, gains, actions = [], [], []
+    for _ in range(12):
+        td = oracle(td)
+        actions.append(int(td[keys.ACTION]))
+        out = env.step(td)
+        rewards.append(float(out["next", "reward"]))
+        gains.append(float(td[keys.DISTANCE_TO_GOAL] - out["next", keys.DISTANCE_TO_GOAL]))
+        td = env.step_mdp(out)
+    assert rewards == pytest.approx(gains) and sum(rewards) > 1.0  # the oracle gains ground
+    gym_env = gymnasium.make("torchnav/ObjectNav-v0").unwrapped
+    gym_env.reset(seed=0)
+    gym_rewards = [gym_env.step(a)[1] for a in actions]
+    assert gym_rewards == pytest.approx(rewards, abs=1e-5)

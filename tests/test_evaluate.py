@@ -3,17 +3,16 @@
 import json
 
 import pytest
-from hydra import compose, initialize_config_dir
 
 from torchnav.eval.summary import results_table
-from torchnav.evaluation import CONFIG_DIR, evaluate
+from torchnav.evaluation import evaluate
+from torchnav.recipe_config import compose_config
 
 
 def _cfg(out, *overrides):
-    with initialize_config_dir(str(CONFIG_DIR), version_base=None):
-        return compose("evaluate", overrides=[
-            f"out_dir={out}", "progress=false", "threads=2", "eval.num_envs=2",
-            "eval.max_steps=20", "eval.macro_steps=5", *overrides])
+    return compose_config("evaluate", [
+        f"out_dir={out}", "progress=false", "threads=2", "eval.num_envs=2",
+        "eval.max_steps=20", "eval.macro_steps=5", *overrides])
 
 
 def test_evaluate_resumes_to_the_same_table(tmp_path, store):

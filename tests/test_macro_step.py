@@ -58,3 +58,44 @@ def test_navigation_chain_passes_check_env_specs_and_runs_in_a_collector(store):
     assert len(batches) == 2
     assert batches[0]["next", keys.MACRO_STEPS].max() <= 2
     assert batches[0][keys.GOAL].shape == (2, 2, 2)
+
+
+def test_a_slimmed_batch_steps_like_the_full_one(store):
+    """MacroStep keeps the inner observation itself, so the keys above it can be dropped."""
+    from torchrl.envs import ExcludeTransform
+
+    from torchnav.chains import policy_env
+    from torchnav.policy.actor_critic import ActorCritic, PolicySpec
+
+    spec = PolicySpec(action="discrete", obs="compressed", network="semexp", pool=4)
+    options = NavigationOptions("val_mini", num_envs=2, macro_steps=3, max_steps=20)
+    full = policy_env(spec, options, store=store)
+    heavy = ("rgb", "depth", "semantic", "semantic_gt", "instance_gt", "local_map",
+             "global_map")
+    slim = policy_env(spec, options, store=store)
+    slim.append_transform(ExcludeTransform(*heavy))
+    torch.manual_seed(0)
+    ac = ActorCritic(spec)
+    tf, ts = full.reset(), slim.reset()
+    assert not set(heavy) & set(ts.keys())
+    for _ in range(3):
+        tf = full.step_mdp(full.step(ac.act(tf, sample=False)))
+        ts = slim.step_mdp(slim.step(ac.act(ts, sample=False)))
+        for key in ("pose", "map_rgb", "episode_steps", "goal_index"):
+            assert torch.equal(tf[key], ts[key]), key
+    assert not set(heavy) & set(ts.keys())
+
+
+def test_after_a_partial_reset_the_inner_loop_sees_every_envs_observation(store):
+    """The envs not reset go on from their own last observation (TorchRL's partial reset
+    returns zeros for them, which must not reach the planner)."""
+    env = navigation_env(NavigationOptions("val_mini", num_envs=2, macro_steps=3),
+                         store=store)
+    policy = goal_policy("frontier")
+    nxt = env.step(policy(env.reset()))["next"]
+    nxt = env.step(policy(nxt))["next"]
+    out = env.reset(nxt.clone().set("_reset", torch.tensor([[True], [False]])))
+    seen = env.base_env._last
+    assert out["episode_steps"].tolist() == [0, 6]
+    for key in ("pose", "episode_steps", "local_map", "local_map_origin", "goal_distance"):
+        assert torch.equal(seen[key], out[key]), key

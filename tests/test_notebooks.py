@@ -9,9 +9,10 @@ import pytest
 
 NOTEBOOKS = sorted((Path(__file__).parents[1] / "notebooks").glob("*.ipynb"))
 CHECKS = {  # what each notebook must have produced
-    "01_compose_a_chain.ipynb": lambda ns: ns["mapped_cells"](ns["gt"]),
+    "01_compose_a_chain.ipynb": lambda ns: ns["mapped_cells"](ns["gt"]) and ns["steps"] == [
+        0, 1] and ns["owns_state"],
     "02_train_a_policy.ipynb": lambda ns: ns["report"]["episodes"] == 2 and len(
-        ns["history"]) == ns["ITERATIONS"] and ns["update"].scheduler.last_epoch == 2,
+        ns["history"]) == ns["ITERATIONS"] and bool(ns["out"]["loss_objective"].isfinite()),
 }
 
 

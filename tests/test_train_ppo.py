@@ -5,7 +5,6 @@ from pathlib import Path
 
 import pytest
 import torch
-from hydra import compose, initialize_config_dir
 from hydra.errors import MissingConfigException
 
 from torchnav import keys
@@ -13,19 +12,19 @@ from torchnav.chains import NavigationOptions, policy_env, policy_spec
 from torchnav.evaluation import evaluate
 from torchnav.policy.actor_critic import ActorCritic
 from torchnav.policy.learning_curve import read_scalars
+from torchnav.recipe_config import CONF_DIR, compose_config
 from torchnav.training import PPOTrainer, episode_stats
 
 ROOT = Path(__file__).resolve().parents[1]
-EXPERIMENTS = sorted(p.stem for p in (ROOT / "conf" / "experiment").glob("*.yaml"))
+EXPERIMENTS = sorted(p.stem for p in (CONF_DIR / "train_ppo" / "experiment").glob("*.yaml"))
 TINY = ["network=semexp", "progress=false", "train.num_envs=2", "train.horizon=2",
         "train.macro_steps=2", "train.max_steps=8", "train.num_scenes=1",
         "train.eval_episodes=1", "train.eval_num_envs=1", "train.eval_every=100",
         "train.ppo.minibatch=2", "train.ppo.lr=1e-3", "train.compile=false"]
 
 
-def _cfg(*overrides, name="train_ppo"):
-    with initialize_config_dir(str(ROOT / "conf"), version_base=None):
-        return compose(name, overrides=list(overrides))
+def _cfg(*overrides, name="train_ppo", config_dirs=()):
+    return compose_config(name, overrides, config_dirs)
 
 
 def test_every_study_row_has_an_experiment():
@@ -59,7 +58,7 @@ def test_experiment_composes_and_builds_its_chain(name, store):
 
 def test_the_study_experiment_composes_from_its_config_dir():
     study = ROOT / "studies" / "ppo_proof_of_learning" / "conf"
-    cfg = _cfg("experiment=proof_of_learning_beta_free", f"hydra.searchpath=[file://{study}]")
+    cfg = _cfg("experiment=proof_of_learning_beta_free", config_dirs=[study])
     spec = policy_spec(cfg)
     assert (spec.network, spec.obs, spec.goal_distribution) == ("semexp", "compressed",
                                                                   "beta_free")

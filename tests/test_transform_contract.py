@@ -132,3 +132,19 @@ def test_state_dict_round_trips_mid_episode(store):
         for key in ("local_map", "goal_distance", "map_rgb", "pose", "reward"):
             assert torch.equal(na[key], nb[key]), key
         ta, tb = na, nb
+
+
+def _bound_bytes(spec) -> int:
+    """Bytes held by the bounds of a spec's leaves (what a spec clone copies)."""
+    boxes = (getattr(leaf, "space", None) for leaf in spec.values(True, True))
+    return sum(t.numel() * t.element_size() for box in boxes
+               for t in (getattr(box, "_low", None), getattr(box, "_high", None))
+               if isinstance(t, torch.Tensor))
+
+
+@pytest.mark.parametrize("obs", ["standard", "compressed"])
+def test_spec_bounds_stay_small_and_grow_only_by_scalars_with_the_batch(obs, store):
+    sizes = [_bound_bytes(policy_env(PolicySpec(obs=obs, **SMALL), _options(b),
+                                     store=store).observation_spec) for b in (1, 4)]
+    assert sizes[1] < 3_000_000  # the 24 x 240 x 240 map_std alone took 22 MB at B = 4
+    assert sizes[1] - sizes[0] < 3 * 1024  # per env: the scalar entries' bounds only

@@ -1,7 +1,7 @@
 """The one place that builds chains: navigation env, policy env, heuristic goal policies.
 
 Every env the recipes, the trainer, the benchmarks and the tests run comes from here,
-assembled one transform per line in pipeline order (DESIGN.md section 2), from a
+assembled one transform per line in pipeline order (the README's pipeline), from a
 :class:`NavigationOptions` (what each stage is) and, for a learned policy, its
 :class:`~torchnav.policy.actor_critic.PolicySpec`::
 
@@ -31,8 +31,9 @@ from dataclasses import dataclass, field
 
 from omegaconf import DictConfig, OmegaConf
 from tensordict.nn import TensorDictModuleBase
-from torchrl.envs import Compose, Transform, TransformedEnv
+from torchrl.envs import Compose, ExcludeTransform, Transform, TransformedEnv
 
+from torchnav import keys
 from torchnav.enhance.dynamic_goal import DynamicGoalSelection
 from torchnav.enhance.remapping_mask import RemappingMask
 from torchnav.enhance.untrap_helper import UntrapHelper
@@ -57,6 +58,8 @@ from torchnav.sim.render_rgbd import RenderRGBD
 from torchnav.sim.scene_store import SceneStore
 from torchnav.viz.episode_video import EpisodeVideo
 
+HEAVY_KEYS = (keys.RGB, keys.DEPTH, keys.SEMANTIC, keys.SEMANTIC_GT, keys.INSTANCE_GT,
+              keys.LOCAL_MAP, keys.GLOBAL_MAP)  # what no policy reads: frames, raw maps
 POLICIES = ("frontier", "frontier_nearest", "frontier_farthest", "corner", "corner_unexplored",
             "random")
 
@@ -142,20 +145,27 @@ def navigation_env(options: NavigationOptions, top: Sequence[Transform] = (),
 
 
 def policy_env(spec: PolicySpec, options: NavigationOptions, reward: str = "type1",
-               reward_options: Mapping | None = None, store: SceneStore | None = None
-               ) -> TransformedEnv:
+               reward_options: Mapping | None = None, store: SceneStore | None = None,
+               slim: bool = False) -> TransformedEnv:
     """Return the navigation env as the learned policy ``spec`` sees it.
 
     On top of :func:`navigation_env` it adds, once per high-level step, the reward, the
     policy's map encoding, the frontier slots of the frontier action space and the
     candidate lookup of the discrete ones, so the env's action is the actor's output
-    (``goal`` or ``goal_index``). The map size and height map follow ``spec``.
+    (``goal`` or ``goal_index``). The map size and height map follow ``spec``. With
+    ``slim``, the camera frames and raw maps (:data:`HEAVY_KEYS`) are dropped from what
+    the env returns, so a collector stores only what the policy, the loss and the
+    episode statistics read (``MacroStep`` keeps the inner loop's own copy).
 
     Examples:
         >>> env = policy_env(PolicySpec(action="discrete"),
         ...                  NavigationOptions("val_mini", num_envs=2, macro_steps=2))
         >>> list(env.action_keys), env.reset()["map_rgb"].shape
         (['goal_index'], torch.Size([2, 3, 240, 240]))
+        >>> slim = policy_env(PolicySpec(), NavigationOptions("val_mini", macro_steps=2),
+        ...                   slim=True)
+        >>> "local_map" in slim.reset().keys(), "map_rgb" in slim.reset().keys()
+        (False, True)
     """
     top = [
         ObjectNavReward(reward, **(reward_options or {})),
@@ -164,6 +174,7 @@ def policy_env(spec: PolicySpec, options: NavigationOptions, reward: str = "type
         if spec.action == "frontier" else None,
         CandidateGoal(spec.candidates if spec.action == "discrete" else spec.num_frontiers)
         if spec.action != "continuous" else None,
+        ExcludeTransform(*HEAVY_KEYS) if slim else None,
     ]
     options = dataclasses.replace(options, map_size=spec.map_size,
                                   height_map=spec.obs == "height")

@@ -1,8 +1,9 @@
 """``evaluate``: run (or resume) one evaluation that a config describes; the library's
 entry point for recipes, benchmarks, tests and studies.
 
-The config is ``conf/evaluate.yaml``'s (groups ``detector``, ``mapping``, ``policy``,
-``enhance``, ``eval``; fields ``seed``, ``out_dir``, ``progress``, ``threads``). The
+The config is ``conf/evaluate/``'s (groups ``detector``, ``mapping``, ``policy``,
+``enhance``, ``eval``; fields ``seed``, ``out_dir``, ``progress``, ``threads``), checked
+by :func:`~torchnav.recipe_config.check_config` before anything is written. The
 chain comes from :mod:`torchnav.chains`; a heuristic policy (``policy=frontier`` ...)
 or a trained one (``policy=rl policy.checkpoint=...``) names the long-term goals.
 Results go to ``out_dir``: ``episodes.jsonl`` (one record per episode), the summary
@@ -12,11 +13,9 @@ where it stopped and ends with the same table; another configuration in the same
 ``out_dir`` is refused.
 
 >>> import tempfile
->>> from hydra import compose, initialize_config_dir
->>> from torchnav.evaluation import CONFIG_DIR
->>> with initialize_config_dir(str(CONFIG_DIR), version_base=None):
-...     cfg = compose("evaluate", overrides=["eval.num_episodes=2", "eval.macro_steps=5",
-...                   "eval.max_steps=10", "progress=false", f"out_dir={tempfile.mkdtemp()}"])
+>>> from torchnav.recipe_config import compose_config
+>>> cfg = compose_config("evaluate", ["eval.num_episodes=2", "eval.macro_steps=5",
+...                      "eval.max_steps=10", "progress=false", f"out_dir={tempfile.mkdtemp()}"])
 >>> result = evaluate(cfg)
 >>> result.summary["episodes"], len(result.records), sorted(result.records[0])[:3]
 (2, 2, ['category', 'd_dts', 'd_spl'])
@@ -39,11 +38,11 @@ from torchnav.eval.runner import iter_episodes, objectnav_env
 from torchnav.eval.summary import write_summary
 from torchnav.policy.actor_critic import ActorCritic
 from torchnav.policy.checkpoint import load_actor_critic
+from torchnav.recipe_config import check_config
 from torchnav.sim.scene_store import SceneStore
 from torchnav.viz.episode_video import EpisodeVideo
 
-CONFIG_DIR = Path(__file__).resolve().parents[1] / "conf"
-VOLATILE = ("progress", "threads")  # how a run is watched, not what it computes
+VOLATILE = ("progress", "threads", "experiment")  # how a run is watched (and a null guard)
 
 
 @dataclass(frozen=True)
@@ -85,6 +84,7 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> EvaluationResu
         cfg: the evaluation config.
         store: a scene cache shared between runs of one process.
     """
+    check_config(cfg, "evaluate")
     torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)
     e = cfg.eval

@@ -21,7 +21,7 @@ schedule, RNG states and counters. With one worker the envs are reseeded from
 uninterrupted one exactly; worker processes are reseeded the same way when they are
 started, which makes a resumed multi-worker run deterministic but not identical.
 
-The recipe is ``recipes/train_ppo.py``; configuration: ``conf/train_ppo.yaml``.
+The recipe is ``recipes/train_ppo.py``; configuration: ``conf/train_ppo/``.
 """
 
 from __future__ import annotations
@@ -49,9 +49,9 @@ from torchnav.policy.actor_critic import ActorCritic
 from torchnav.policy.checkpoint import read_checkpoint, rng_state, save_atomic, set_rng_state
 from torchnav.policy.learning_curve import prune_scalars, write_learning_curve
 from torchnav.policy.ppo_update import PPOSettings, PPOUpdate
+from torchnav.recipe_config import check_config
 from torchnav.sim.scene_store import SceneStore
 
-LOGGERS = ("csv", "tensorboard")
 VOLATILE = ("resume", "progress", "threads")  # how a run is watched, not what it computes
 
 
@@ -93,13 +93,9 @@ class PPOTrainer:
     """Run (or resume) the training ``cfg`` describes; see the module doc."""
 
     def __init__(self, cfg: DictConfig, store: SceneStore | None = None):
+        check_config(cfg, "train_ppo")
         self.cfg, t = cfg, cfg.train
         self.store = store  # shared scene cache of in-process envs (one worker, evaluation)
-        if t.num_envs % t.workers:
-            raise ValueError(f"train.num_envs={t.num_envs} must be a multiple of "
-                             f"train.workers={t.workers}")
-        if cfg.logger not in LOGGERS:
-            raise ValueError(f"logger={cfg.logger!r}; allowed: {list(LOGGERS)}")
         self.out = Path(cfg.out_dir)
         self.spec = policy_spec(cfg)
         self.run_cfg = OmegaConf.to_container(cfg, resolve=True)
@@ -156,7 +152,8 @@ class PPOTrainer:
     def _collector(self):
         t, cfg = self.cfg.train, self.cfg
         options, reward = training_env_options(cfg)
-        make_env = functools.partial(policy_env, self.spec, options, **reward)
+        # slim: batches keep what the policy, the loss and episode_stats read (no frames)
+        make_env = functools.partial(policy_env, self.spec, options, **reward, slim=True)
         common = dict(frames_per_batch=self.frames_per_batch, total_frames=-1,
                       reset_at_each_iter=True, auto_register_policy_transforms=False)
         if t.workers == 1:

@@ -21,11 +21,12 @@ steps the original transforms.
 from __future__ import annotations
 
 import torch
-from tensordict import TensorDictBase
+from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Unbounded
 from torchrl.envs import EnvBase
 
 from torchnav import keys
+from torchnav.reset_mask import reset_mask
 
 
 class MacroStep(EnvBase):
@@ -57,6 +58,7 @@ class MacroStep(EnvBase):
             raise ValueError(f"steps={steps!r} must be a positive int")
         super().__init__(device=env.device, batch_size=env.batch_size)
         self.env, self.steps, self.summed_key = env, steps, reward_key
+        self._last: TensorDictBase | None = None
         obs = env.full_observation_spec.clone()
         obs[keys.MACRO_STEPS] = Unbounded(env.batch_size, dtype=torch.int64, device=env.device)
         self.full_observation_spec = obs
@@ -70,13 +72,27 @@ class MacroStep(EnvBase):
         return True
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
+        # the mask before the inner reset, which takes "_reset" out of ``tensordict``
+        mask = reset_mask(tensordict, TensorDict(batch_size=self.batch_size,
+                                                 device=self.device))
         out = self.env.reset(tensordict)
+        # what the inner env saw last, whatever the transforms above keep: the reset envs'
+        # new observation (a partial reset returns zeros for the others), the rest as before
+        if self._last is None or bool(mask.all()):
+            self._last = out.clone(False)
+        else:
+            last = self._last.keys(True, True)
+            common = [k for k in out.keys(True, True) if k in last]
+            kept = out.select(*common).where(mask, self._last.select(*common))
+            self._last = out.clone(False).update(kept)
         return out.set(keys.MACRO_STEPS, torch.zeros_like(out[keys.EPISODE_STEPS]))
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        start = tensordict[keys.EPISODE_STEPS]
+        if self._last is None:
+            raise RuntimeError("MacroStep: reset() before step()")
         actions = tensordict.select(*self.env.action_keys)
-        cur, total, nxt = tensordict, None, None
+        cur, total, nxt = self._last.clone(False).update(actions), None, None
+        start = cur[keys.EPISODE_STEPS]
         for _ in range(self.steps):
             nxt = self.env.step(cur)["next"]
             reward = nxt[self.summed_key]
@@ -86,6 +102,7 @@ class MacroStep(EnvBase):
             if bool(nxt["done"].all()):
                 break
             cur = nxt.clone(False).update(actions)
+        self._last = nxt
         out = nxt.clone(False).set(self.summed_key, total)
         return out.set(keys.MACRO_STEPS, out[keys.EPISODE_STEPS] - start)
 

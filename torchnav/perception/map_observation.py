@@ -31,7 +31,7 @@ import math
 
 import torch
 from tensordict import TensorDictBase
-from torchrl.data import Bounded, Composite
+from torchrl.data import Binary, Bounded, Composite
 from torchrl.envs.transforms import Transform
 
 from torchnav import keys
@@ -99,7 +99,10 @@ class MapObservation(Transform):
         if self.mode == "compressed":
             observation_spec[keys.MAP_RGB] = Bounded(0, 255, (*b, 3, m, m), dtype=torch.uint8,
                                                      device=dev)
-        else:
+        elif self.mode == "standard":  # 0/1 cells: a Binary spec, bounds free of memory
+            observation_spec[keys.MAP_STD] = Binary(m, (*b, NUM_STD_CHANNELS, m, m),
+                                                    device=dev, dtype=torch.float32)
+        else:  # heights in [0, 1]: per-element bounds (the height ablation only)
             observation_spec[keys.MAP_STD] = Bounded(0.0, 1.0, (*b, NUM_STD_CHANNELS, m, m),
                                                      device=dev)
         observation_spec[keys.ORIENTATION] = Bounded(0, NUM_ORIENTATIONS - 1, b,

@@ -16,7 +16,10 @@ backbone, map size, ...); :class:`ActorCritic` builds it as TensorDict modules:
   frontier slots (one logit per slot from ``hidden`` and the slot's features; empty
   slots masked);
 * ``critic``: a ``ValueOperator`` on ``hidden`` -> ``state_value``;
-* ``policy``: trunk then actor, what a collector runs.
+* ``policy``: trunk then actor, what a collector runs; ``get_policy_operator()`` and
+  ``get_value_operator()`` (trunk then critic) are the two networks stock TorchRL losses
+  and advantage modules take (as with TorchRL's ``ActorValueOperator``). The actor alone
+  reads ``hidden`` and cannot run on an env's observation.
 
 The trunk is run once per sample and read by both heads (PPO updates run it with
 gradients, then the loss's actor and critic read ``hidden``).
@@ -29,7 +32,11 @@ from dataclasses import asdict, dataclass, field, fields
 import torch
 import torch.nn.functional as F
 from tensordict import TensorDictBase
-from tensordict.nn import TensorDictModule, TensorDictSequential
+from tensordict.nn import (
+    ProbabilisticTensorDictSequential,
+    TensorDictModule,
+    TensorDictSequential,
+)
 from torch import distributions as D
 from torch import nn
 from torchrl.envs.utils import ExplorationType, set_exploration_type
@@ -272,6 +279,18 @@ class ActorCritic(nn.Module):
         self.critic = ValueOperator(_small_init(nn.Linear(spec.hidden, 1)),
                                     in_keys=[keys.HIDDEN])
         self.policy = TensorDictSequential(self.trunk, self.actor)
+
+    def get_policy_operator(self) -> ProbabilisticTensorDictSequential:
+        """Return trunk then actor as one probabilistic module: the policy a stock TorchRL
+        ``Collector`` or ``ClipPPOLoss(actor_network=...)`` takes (as
+        ``ActorValueOperator.get_policy_operator`` builds it)."""
+        return ProbabilisticTensorDictSequential(self.trunk, *self.actor.module)
+
+    def get_value_operator(self) -> TensorDictSequential:
+        """Return trunk then critic (-> ``state_value``): the value network a stock ``GAE``
+        or ``ClipPPOLoss(critic_network=...)`` takes. The trunk is shared with the policy
+        operator, so one optimizer over ``parameters()`` trains both."""
+        return TensorDictSequential(self.trunk, self.critic)
 
     @property
     def log_prob_key(self) -> str:

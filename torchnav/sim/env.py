@@ -40,6 +40,12 @@ class ObjectNavEnv(EnvBase):
     ``collided``, ``episode_index`` and ``start_distance`` are written too (privileged:
     for metrics and rewards, not for policies). ``RenderRGBD`` adds the camera images.
 
+    Reward: the geodesic metres gained toward the success region by the step (0 where
+    a distance is infinite or the episode had ended), the same dense signal as the
+    gymnasium view's, so a stock ``RewardSum`` sums progress. The study's rewards are
+    transforms on top (:class:`~torchnav.rewards.ObjectNavReward`, types 1 and 2, in
+    ``torchnav.chains.policy_env``), which replace it.
+
     Args:
         split: episode split of the default source (``"val_mini"``, ``"val"``, ``"train"``,
             ...; ``"train"`` samples episodes); ignored when ``source`` is given.
@@ -217,9 +223,13 @@ class ObjectNavEnv(EnvBase):
             new[:, :s0, :gy0, :gx0] = old
             setattr(self, name, new)
 
+    def _distance(self) -> torch.Tensor:
+        """Return (B,) the geodesic distance (m) of the true poses to the success regions."""
+        return self._lookup(self.field, self.pose_true[:, None, :2], self.storey,
+                            float("inf"))[:, 0]
+
     def _observation(self) -> TensorDict:
-        xy, st = self.pose_true[:, None, :2], self.storey
-        dist = self._lookup(self.field, xy, st, float("inf"))[:, 0]
+        dist = self._distance()
         pose = self.pose_true
         if any(self.pose_noise_std):
             sx, syaw = self.pose_noise_std
@@ -268,6 +278,7 @@ class ObjectNavEnv(EnvBase):
                              "(0 stop, 1 forward, 2 left, 3 right)")
         live = ~(self.ended[:, 0] | self.ended[:, 1])
         pose = self.pose_true
+        before = self._distance()
         turn = (action == LEFT).float() - (action == RIGHT).float()
         yaw = pose[:, 2] + self.turn * turn * live
         yaw = torch.where(turn != 0, torch.atan2(torch.sin(yaw), torch.cos(yaw)), pose[:, 2])
@@ -298,7 +309,9 @@ class ObjectNavEnv(EnvBase):
         self.ended |= torch.stack([stop, truncated, success], -1)
         out.set(keys.SUCCESS, self.ended[:, 2].clone())
         out.set(keys.COLLIDED, fwd & ~ok)
-        out.set("reward", torch.zeros(self.batch_size[0], 1, device=self.device))
+        after = out[keys.DISTANCE_TO_GOAL]
+        gained = torch.where(live & before.isfinite() & after.isfinite(), before - after, 0.0)
+        out.set("reward", gained[:, None])
         out.set("terminated", self.ended[:, :1].clone())
         out.set("truncated", self.ended[:, 1:2].clone())
         out.set("done", (self.ended[:, 0] | self.ended[:, 1])[:, None])

@@ -2,8 +2,9 @@
 
 Observation: ``rgb``, ``depth``, ``goal_category`` and ``pose``; actions 0-3 as in
 :class:`ObjectNavEnv`. Reward: geodesic metres gained toward the success region at
-this step (a plain dense signal; torchnav's reward transforms are the configurable
-ones). ``info`` carries distance_to_goal, success, path_length and episode_id.
+this step, as :class:`ObjectNavEnv`'s own reward (a plain dense signal; torchnav's
+reward transforms are the configurable ones). ``info`` carries distance_to_goal,
+success, path_length and episode_id.
 """
 
 from __future__ import annotations

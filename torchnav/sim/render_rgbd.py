@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import torch
 from tensordict import TensorDictBase
-from torchrl.data import Bounded, Composite, Unbounded
+from torchrl.data import Bounded, Composite
 from torchrl.envs.transforms import Transform
 
 from torchnav import keys
@@ -117,6 +117,7 @@ class RenderRGBD(Transform):
                                                device=dev)
         observation_spec[keys.SEMANTIC_GT] = Bounded(0, BACKGROUND, (*b, h, w),
                                                      dtype=torch.int64, device=dev)
-        observation_spec[keys.INSTANCE_GT] = Unbounded((*b, h, w), dtype=torch.int64,
-                                                       device=dev)
+        # Bounded, not Unbounded: an integer Unbounded spec keeps bounds per env and pixel
+        observation_spec[keys.INSTANCE_GT] = Bounded(0, torch.iinfo(torch.int64).max,
+                                                     (*b, h, w), dtype=torch.int64, device=dev)
         return observation_spec

@@ -5,9 +5,9 @@
 The probes run as scripts (``python studies/ppo_proof_of_learning/probes/<probe>.py``),
 so their own folder is on ``sys.path``; this module adds ``benchmarks/`` once, for
 ``benchmarks/report.py``, and re-exports its helpers. :func:`compose_config` composes a
-recipe's config from ``conf/`` with this study's ``conf/`` on the search path (where run
-14's experiment lives), as ``--config-dir studies/ppo_proof_of_learning/conf`` does on a
-recipe's command line.
+recipe's config (``torchnav.recipe_config``) with this study's ``conf/`` on the search
+path (where run 14's experiment lives), as ``--config-dir studies/ppo_proof_of_learning/conf``
+does on a recipe's command line.
 """
 
 from __future__ import annotations
@@ -15,13 +15,13 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig
+
+from torchnav import recipe_config
 
 ROOT = Path(__file__).resolve().parents[3]
 STUDY = ROOT / "studies" / "ppo_proof_of_learning"
 RESULTS = STUDY / "results"
-CONF = ROOT / "conf"
 STUDY_CONF = STUDY / "conf"
 RUN_14 = "experiment=proof_of_learning_beta_free"
 # The training envs of the runs the signal probes ran in, whose own configs are gone (the
@@ -44,13 +44,11 @@ for _shared in (ROOT / "benchmarks", ROOT / "tests"):  # report.py; the tests' b
 
 from report import machine, report_text, write_report  # noqa: E402  (needs the path above)
 
-__all__ = ["CONF", "RESULTS", "ROOT", "RUN_14", "RUN_ENVS", "STUDY_CONF", "compose_config",
+__all__ = ["RESULTS", "ROOT", "RUN_14", "RUN_ENVS", "STUDY_CONF", "compose_config",
            "machine", "report_text", "write_report"]
 
 
 def compose_config(name: str, overrides: list[str]) -> DictConfig:
     """Return the ``name`` config (``train_ppo``, ``evaluate``) composed with
     ``overrides``, this study's experiments included."""
-    with initialize_config_dir(str(CONF), version_base=None):
-        return compose(name, overrides=[*overrides,
-                                        f"hydra.searchpath=[file://{STUDY_CONF}]"])
+    return recipe_config.compose_config(name, overrides, config_dirs=[STUDY_CONF])
