@@ -6,7 +6,7 @@
 The stock loop is TorchRL's own pieces over ``policy_env`` and the library's
 actor-critic (``get_policy_operator`` / ``get_value_operator``): ``Collector``,
 ``GAE``, a ``ReplayBuffer`` of the batch, ``ClipPPOLoss``, Adam, with the trainer's
-settings (``conf/train_ppo``: 4 epochs, minibatch 32, ...). The library trainer
+settings (``conf/train_ppo``: 4 epochs, minibatch 32, ...) and its slim env. The library trainer
 (``PPOTrainer``, ``benchmarks/train_throughput.py``'s measurement) runs the trunk once
 per minibatch for both heads, the stock loss once per head. Both run the first
 iteration untimed; the order alternates per network. Writes
@@ -46,10 +46,11 @@ def measure_stock(network: str, envs: int, scenes: int, horizon: int, iterations
     options, reward = training_env_options(cfg)
     ac = ActorCritic(spec)
     policy, value = ac.get_policy_operator(), ac.get_value_operator()
-    collector = Collector(policy_env(spec, options, **reward), policy,
+    collector = Collector(policy_env(spec, options, **reward, slim=True), policy,
                           frames_per_batch=envs * horizon, total_frames=-1,
                           reset_at_each_iter=True, auto_register_policy_transforms=False)
-    advantage = GAE(gamma=s.gamma, lmbda=s.lmbda, value_network=value)
+    advantage = GAE(gamma=s.gamma, lmbda=s.lmbda, value_network=value,
+                    deactivate_vmap=True)  # vmap cannot run ResNet-18's BatchNorm
     buffer = ReplayBuffer(storage=LazyTensorStorage(envs * horizon),
                           sampler=SamplerWithoutReplacement(), batch_size=s.minibatch)
     loss = ClipPPOLoss(policy, value, clip_epsilon=s.clip, entropy_coeff=s.entropy_coef,

@@ -13,9 +13,10 @@ from torchnav.chains import NavigationOptions, policy_env
 from torchnav.policy.actor_critic import ActorCritic, PolicySpec
 
 
-@pytest.mark.parametrize("action", ["continuous", "discrete", "frontier"])
-def test_one_iteration_of_the_stock_ppo_loop_trains_the_network(action, store):
-    spec = PolicySpec(action=action, obs="compressed", network="semexp", pool=4)
+@pytest.mark.parametrize("action, network", [("continuous", "semexp"), ("discrete", "semexp"),
+                                             ("frontier", "semexp"), ("discrete", "resnet18")])
+def test_one_iteration_of_the_stock_ppo_loop_trains_the_network(action, network, store):
+    spec = PolicySpec(action=action, obs="compressed", network=network, pool=4)
     env = policy_env(spec, NavigationOptions("val_mini", num_envs=2, macro_steps=2,
                                              max_steps=20), store=store)
     torch.manual_seed(0)
@@ -23,7 +24,7 @@ def test_one_iteration_of_the_stock_ppo_loop_trains_the_network(action, store):
     policy, value = ac.get_policy_operator(), ac.get_value_operator()
     collector = Collector(env, policy, frames_per_batch=8, total_frames=8,
                           auto_register_policy_transforms=False)
-    advantage = GAE(gamma=0.99, lmbda=0.95, value_network=value)
+    advantage = GAE(gamma=0.99, lmbda=0.95, value_network=value, deactivate_vmap=True)
     buffer = ReplayBuffer(storage=LazyTensorStorage(8), sampler=SamplerWithoutReplacement(),
                           batch_size=4)
     loss = ClipPPOLoss(policy, value)

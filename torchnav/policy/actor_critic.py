@@ -289,7 +289,8 @@ class ActorCritic(nn.Module):
     def get_value_operator(self) -> TensorDictSequential:
         """Return trunk then critic (-> ``state_value``): the value network a stock ``GAE``
         or ``ClipPPOLoss(critic_network=...)`` takes. The trunk is shared with the policy
-        operator, so one optimizer over ``parameters()`` trains both."""
+        operator, so one optimizer over ``parameters()`` trains both. Give ``GAE``
+        ``deactivate_vmap=True``: vmap cannot run ResNet-18's BatchNorm."""
         return TensorDictSequential(self.trunk, self.critic)
 
     @property
