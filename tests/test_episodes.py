@@ -104,3 +104,26 @@ def test_malformed_files_name_the_field(tmp_path):
 def test_nan_pose_is_rejected():
     with pytest.raises(ValueError, match="NaN"):
         Episode("1", "tn1-s000003-f1-A", (float("nan"), 0.0, 0.0), 0.0, "bed", 0, 1.0)
+
+
+def test_episode_problem_names_what_makes_an_episode_unsolvable(store):
+    import dataclasses
+
+    from torchnav.categories import CATEGORIES, GOAL_CATEGORIES
+    from torchnav.sim.episode_source import episode_problem, sample_episode
+
+    for seed in range(1, 60):  # a train house lacking some goal category
+        sid = f"tn1-s{seed:06d}-f1-A"
+        present = store.scene(sid).house.categories_on_storey(0)
+        missing = [CATEGORIES[c] for c in GOAL_CATEGORIES if c not in present]
+        if missing:
+            break
+    ep = sample_episode(store, sid, np.random.default_rng(0), "e0")
+    assert episode_problem(store, ep) is None
+    absent = dataclasses.replace(ep, object_category=missing[0])
+    assert episode_problem(store, absent) == (f"object_category={missing[0]!r} has no "
+                                              f"instance on floor_id=0 of {sid}")
+    assert "has 1 storeys" in episode_problem(store, dataclasses.replace(ep, floor_id=1))
+    x, y, z = ep.start_position
+    assert "not on navigable floor" in episode_problem(
+        store, dataclasses.replace(ep, start_position=(x, y, z + 1.0)))

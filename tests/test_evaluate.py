@@ -39,3 +39,36 @@ def test_evaluate_refuses_to_resume_another_config(tmp_path, store):
     evaluate(_cfg(tmp_path, "eval.num_episodes=1"), store)
     with pytest.raises(ValueError, match="policy.name"):
         evaluate(_cfg(tmp_path, "eval.num_episodes=1", "policy=corner"), store)
+
+
+def test_an_episode_file_evaluates_and_a_bad_one_is_refused_by_name(tmp_path, store):
+    import dataclasses
+
+    from torchnav.sim.episodes import load_split, write_split
+
+    mini = load_split("val_mini")
+    eps = list(mini.episodes[:2])
+    good = tmp_path / "mine.json.gz"
+    write_split(good, "mine", eps, {e.scene_id: "" for e in eps})
+    cfg = compose_config("evaluate", [f"eval.split={good}", "progress=false", "threads=2",
+                                      "eval.num_envs=2", "eval.max_steps=20",
+                                      "eval.macro_steps=5"])
+    assert cfg.out_dir == "outputs/eval/mine-frontier-gt-m240-all"
+    result = evaluate(compose_config("evaluate", [f"eval.split={good}", "progress=false",
+                                                  "eval.num_envs=2", "eval.max_steps=20",
+                                                  "eval.macro_steps=5",
+                                                  f"out_dir={tmp_path}/run"]), store)
+    assert [r["episode_id"] for r in result.records] == [e.episode_id for e in eps]
+    off = tmp_path / "off.json.gz"
+    moved = dataclasses.replace(eps[1], start_position=(-40.0, 0.0, 0.0))
+    write_split(off, "off", [eps[0], moved], {e.scene_id: "" for e in eps})
+    with pytest.raises(ValueError, match=f"episode '{moved.episode_id}'.*not on navigable"):
+        evaluate(compose_config("evaluate", [f"eval.split={off}", f"out_dir={tmp_path}/o"]),
+                 store)
+    (tmp_path / "broken.json.gz").write_bytes(b"not gzip")
+    with pytest.raises(ValueError, match="broken.json.gz: not a valid json.gz"):
+        evaluate(compose_config("evaluate", [f"eval.split={tmp_path / 'broken.json.gz'}",
+                                             f"out_dir={tmp_path}/b"]), store)
+    with pytest.raises(ValueError, match="no such episode file"):
+        evaluate(compose_config("evaluate", [f"eval.split={tmp_path / 'none.json.gz'}",
+                                             f"out_dir={tmp_path}/n"]), store)

@@ -6,7 +6,15 @@ import json
 
 import pytest
 
-from torchnav.eval.paired import compare, episode_means, main, pooled_summary, sign_test_p
+from torchnav.eval.paired import (
+    compare,
+    difference,
+    episode_houses,
+    episode_means,
+    main,
+    pooled_summary,
+    sign_test_p,
+)
 
 
 def test_sign_test_matches_the_binomial_tail():
@@ -76,3 +84,20 @@ def test_seeds_of_one_policy_pool_per_episode_over_the_shared_episodes(tmp_path,
         episode_means(gap, "spl")
     with pytest.raises(ValueError, match="run_dirs"):
         episode_means([])
+
+
+def test_the_difference_has_an_interval_that_resamples_houses(tmp_path, capsys, monkeypatch):
+    """A beats B in every episode of house h1 and ties in h2: over episodes the gain looks
+    firm, resampling the two houses it does not."""
+    def rows(success_h1):
+        return [dict(_row(i, success_h1 if i < 10 else 1, 0.5), scene_id="h1" if i < 10
+                     else "h2") for i in range(20)]
+    a, b = _run(tmp_path / "a", rows(1)), _run(tmp_path / "b", rows(0))
+    d = difference(episode_means(a), episode_means(b), episode_houses(a))
+    assert d["mean"] == 0.5 and d["ci"] < 0.25 and d["ci_house"] == pytest.approx(0.5)
+    assert pooled_summary([a], list(range(20)))["SR_ci_house"] == 0.0  # A: SR 1 everywhere
+    monkeypatch.setattr("sys.argv", ["paired", str(a), str(b)])
+    main()
+    out = capsys.readouterr().out
+    assert "SR difference A - B: +0.500 (95 % over episodes ± 0.225" in out  # 1.96 sd / 4.47
+    assert "resampling houses ± 0.500" in out

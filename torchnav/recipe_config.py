@@ -37,7 +37,7 @@ from torchnav.perception.detect import BACKENDS
 from torchnav.policy.actor_critic import ACTIONS, GOAL_DISTRIBUTIONS, OBSERVATIONS
 from torchnav.policy.backbones import NETWORKS
 from torchnav.rewards import REWARD_TYPES
-from torchnav.sim.episodes import SPLITS
+from torchnav.sim.episodes import SPLITS, is_split_file, split_name
 
 CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 RECIPES = ("evaluate", "train_ppo")
@@ -58,6 +58,7 @@ def config_groups(folder: str) -> str:
 OmegaConf.register_new_resolver("torchnav_conf", lambda sub="": str(CONF_DIR / sub),
                                 replace=True)
 OmegaConf.register_new_resolver("torchnav_groups", config_groups, replace=True)
+OmegaConf.register_new_resolver("torchnav_split_name", split_name, replace=True)
 
 
 def compose_config(recipe: str, overrides: Sequence[str] = (),
@@ -123,7 +124,11 @@ def check_config(cfg: DictConfig, recipe: str) -> None:
                              "it with policy=rl policy.checkpoint=<its out_dir>/policy.pt")
         _choice("policy.name", cfg.policy.name, [*POLICIES, "rl"])
         e = cfg.eval
-        _choice("eval.split", e.split, SPLITS)
+        if is_split_file(e.split):
+            if not Path(e.split).is_file():
+                raise ValueError(f"eval.split={e.split!r}: no such episode file")
+        else:
+            _choice("eval.split", e.split, [*SPLITS, "<a path to an episode file *.json.gz>"])
         _int("eval.num_episodes", e.num_episodes, none_ok=True)
         for k in ("num_envs", "macro_steps", "max_steps"):
             _int(f"eval.{k}", e[k])

@@ -6,7 +6,9 @@ Under "no difference" each discordant episode is a fair coin, so the exact binom
 gives the p value; ties are dropped. A side may be several runs of one stochastic policy
 (the same episodes, other seeds; as many on each side): an episode's value is then its
 mean over those runs, and the confidence intervals treat the episode, not the run, as
-the unit.
+the unit. Beside the sign test it reports the mean SR difference with two 95 %
+intervals: over episodes, and resampling houses (episodes of one house are not
+independent; :mod:`torchnav.eval.house_bootstrap`).
 
     python -m torchnav.eval.paired outputs/eval/A outputs/eval/B
     python -m torchnav.eval.paired A-s0,A-s1,A-s2 B-s0,B-s1,B-s2   # seeds pooled per episode
@@ -26,6 +28,7 @@ from pathlib import Path
 
 import torch
 
+from torchnav.eval.house_bootstrap import bootstrap_half_width, house_half_widths
 from torchnav.eval.metrics import METRIC_NAMES, summarize
 from torchnav.eval.results_store import stored_records
 from torchnav.eval.table import markdown_table
@@ -71,12 +74,43 @@ def compare(a: dict[int, float], b: dict[int, float]) -> tuple[int, int, float]:
     return won, lost, sign_test_p(won, lost)
 
 
+def episode_houses(run_dir: str | Path) -> dict[int, str]:
+    """Return {episode_index: scene_id} of a run's records (those that name their scene)."""
+    records, _ = stored_records((Path(run_dir) / "episodes.jsonl").read_text())
+    return {i: r["scene_id"] for i, r in records.items() if isinstance(r.get("scene_id"), str)}
+
+
 def pooled_summary(run_dirs: Sequence[str | Path], episodes: Sequence[int]
                    ) -> dict[str, float | int]:
-    """Return :func:`summarize`'s SR, SPL, DTS, D-* (with 95% CIs over ``episodes``) of the
-    per-episode means over ``run_dirs``."""
+    """Return :func:`summarize`'s SR, SPL, DTS, D-* (with 95% CIs over ``episodes``, and
+    resampling houses where the records name them) of the per-episode means over
+    ``run_dirs``."""
     means = {k: episode_means(run_dirs, k) for k in METRIC_NAMES}
-    return summarize({k: torch.tensor([m[i] for i in episodes]) for k, m in means.items()})
+    per = {k: torch.tensor([m[i] for i in episodes]) for k, m in means.items()}
+    out = summarize(per)
+    houses = episode_houses(run_dirs[0])
+    if all(i in houses for i in episodes):
+        out.update(house_half_widths(per, [houses[i] for i in episodes]))
+    return out
+
+
+def difference(a: dict[int, float], b: dict[int, float], houses: dict[int, str] | None = None
+               ) -> dict[str, float]:
+    """Return the mean of A - B over the shared episodes with its 95 % half-widths: over
+    episodes (``ci``) and, given each episode's house, resampling houses (``ci_house``).
+
+    >>> d = difference({0: 1.0, 1: 1.0, 2: 0.0}, {0: 0.0, 1: 1.0, 2: 0.0})
+    >>> round(d["mean"], 3), round(d["ci"], 3)
+    (0.333, 0.653)
+    """
+    both = sorted(set(a) & set(b))
+    diff = torch.tensor([a[i] - b[i] for i in both], dtype=torch.float64)
+    n = diff.numel()
+    out = {"mean": float(diff.mean()),
+           "ci": 1.96 * float(diff.std()) / n ** 0.5 if n > 1 else 0.0}
+    if houses is not None and all(i in houses for i in both):
+        out["ci_house"] = bootstrap_half_width(diff, [houses[i] for i in both])
+    return out
 
 
 def main() -> None:
@@ -96,6 +130,9 @@ def main() -> None:
             for name, s in zip("AB", sides, strict=True)]
     print(markdown_table(rows))
     print(f"{len(both)} shared episodes: A won {won}, lost {lost}, two-sided sign test p = {p}")
+    d = difference(*sr, episode_houses(sides[0][0]))
+    house = f", resampling houses ± {d['ci_house']:.3f}" if "ci_house" in d else ""
+    print(f"SR difference A - B: {d['mean']:+.3f} (95 % over episodes ± {d['ci']:.3f}{house})")
 
 
 if __name__ == "__main__":

@@ -2,7 +2,9 @@
 and tables of several runs' summaries.
 
 ``summary.md`` (the metrics table), ``summary.json`` / ``summary.csv`` (the same
-figures with their 95 % intervals) and ``failures.json`` (episode outcome counts).
+figures with their 95 % intervals: ``<name>_ci`` over episodes and, where the records
+name their scenes, ``<name>_ci_house`` resampling houses) and ``failures.json``
+(episode outcome counts).
 
 >>> import tempfile
 >>> from pathlib import Path
@@ -29,6 +31,7 @@ from pathlib import Path
 import torch
 
 from torchnav.eval.failures import FAILURE_MODES
+from torchnav.eval.house_bootstrap import house_half_widths
 from torchnav.eval.metrics import METRIC_NAMES, summarize
 from torchnav.eval.results_store import ResultsStore
 from torchnav.eval.table import markdown_table
@@ -39,7 +42,10 @@ def write_summary(store: ResultsStore, name: str) -> tuple[dict, dict[str, int],
     summary, the failure counts and the markdown table."""
     rows = [store.records[i] for i in sorted(store.records)]
     per = {k: torch.tensor([r[k] for r in rows]) for k in METRIC_NAMES}
-    summary = dict(summarize(per), name=name)
+    summary = summarize(per)
+    if all("scene_id" in r for r in rows):
+        summary.update(house_half_widths(per, [r["scene_id"] for r in rows]))
+    summary["name"] = name
     table = markdown_table([summary])
     out = store.dir
     (out / "summary.md").write_text(table + "\n")

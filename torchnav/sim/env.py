@@ -21,7 +21,7 @@ from torchrl.envs import EnvBase
 
 from torchnav import keys
 from torchnav.categories import GOAL_CATEGORIES
-from torchnav.sim.episode_source import EpisodeSource
+from torchnav.sim.episode_source import EpisodeSource, episode_problem
 from torchnav.sim.episodes import Episode
 from torchnav.sim.occupancy import RESOLUTION
 from torchnav.sim.scene_batch import SceneBatch
@@ -175,11 +175,11 @@ class ObjectNavEnv(EnvBase):
 
     # ----------------------------------------------------------------- reset / step
     def _load(self, i: int, index: int, ep: Episode) -> None:
+        problem = episode_problem(self.store, ep)
+        if problem is not None:
+            raise ValueError(f"episode {ep.episode_id} in {ep.scene_id}: {problem}")
         data = self.store.scene(ep.scene_id)
         house, grid = data.house, data.grid
-        if ep.floor_id >= house.num_storeys:
-            raise ValueError(f"episode {ep.episode_id}: floor_id={ep.floor_id} but "
-                             f"{ep.scene_id} has {house.num_storeys} storeys")
         field = self.store.goal_field(ep.scene_id, ep.goal, ep.floor_id)
         s, gy, gx = grid.navigable.shape
         self._grow(s, gy, gx)
@@ -195,12 +195,6 @@ class ObjectNavEnv(EnvBase):
                                else float("inf"))
         self.scene_batch = self.scene_batch.write(torch.tensor([i]), [house])
         x, y, z = ep.start_position
-        row, col = grid.cell_of(x, y)
-        inside = 0 <= row < gy and 0 <= col < gx
-        if not inside or not grid.navigable[ep.floor_id, row, col] or abs(
-                float(grid.height[ep.floor_id, row, col]) - z) > 0.05:
-            raise ValueError(f"episode {ep.episode_id}: start_position={ep.start_position} is "
-                             f"not on navigable floor of floor_id={ep.floor_id} in {ep.scene_id}")
         self.pose_true[i] = torch.tensor([x, y, ep.start_yaw], device=dev)
         self.floor_z[i] = z
         self.storey[i] = ep.floor_id

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from torchnav.categories import CATEGORIES, GOAL_CATEGORIES
-from torchnav.sim.episodes import Episode, load_split
+from torchnav.sim.episodes import Episode, is_split_file, load_split
 from torchnav.sim.scene_store import SceneStore
 
 # Gibson-val-like goal mix (chair, couch, potted plant, bed, toilet, tv)
@@ -62,6 +62,39 @@ def sample_episode(store: SceneStore, scene_id: str, rng: np.random.Generator,
     return None
 
 
+def episode_problem(store: SceneStore, ep: Episode) -> str | None:
+    """Return why episode ``ep`` cannot be run in its scene, or None if it can: a storey
+    the house lacks, a goal category absent from that storey, a start off its navigable
+    floor, or no path from the start to the success region.
+
+    >>> src = EpisodeSource("val_mini")
+    >>> ep = src.episodes[0]
+    >>> episode_problem(src.store, ep) is None
+    True
+    >>> import dataclasses
+    >>> episode_problem(src.store, dataclasses.replace(ep, start_position=(-50.0, 0.0, 0.0)))
+    'start_position=(-50.0, 0.0, 0.0) is not on navigable floor of floor_id=0'
+    """
+    data = store.scene(ep.scene_id)
+    house, grid = data.house, data.grid
+    if ep.floor_id >= house.num_storeys:
+        return f"floor_id={ep.floor_id} but {ep.scene_id} has {house.num_storeys} storeys"
+    if GOAL_CATEGORIES[ep.goal] not in house.categories_on_storey(ep.floor_id):
+        return (f"object_category={ep.object_category!r} has no instance on floor_id="
+                f"{ep.floor_id} of {ep.scene_id}")
+    x, y, z = ep.start_position
+    row, col = grid.cell_of(x, y)
+    gy, gx = grid.navigable.shape[1:]
+    if not (0 <= row < gy and 0 <= col < gx and grid.navigable[ep.floor_id, row, col]
+            and abs(float(grid.height[ep.floor_id, row, col]) - z) <= 0.05):
+        return (f"start_position={ep.start_position} is not on navigable floor of "
+                f"floor_id={ep.floor_id}")
+    if not np.isfinite(store.goal_field(ep.scene_id, ep.goal, ep.floor_id)[ep.floor_id,
+                                                                           row, col]):
+        return f"no path from start_position={ep.start_position} to a {ep.object_category}"
+    return None
+
+
 class EpisodeSource:
     """Hands out episodes: a frozen split in order (cycling), or sampled on the fly.
 
@@ -71,7 +104,9 @@ class EpisodeSource:
 
     Args:
         split: name of a shipped split (``"train"``, ``"val"``, ``"val_mini"``,
-            ``"multifloor_val"``); with ``episodes`` given, only a name for them.
+            ``"multifloor_val"``) or the path of an episode file (``*.json.gz``, whose
+            episodes are all checked with :func:`episode_problem` first); with
+            ``episodes`` given, only a name for them.
         store: scene cache used for sampling; default: a fresh :class:`SceneStore`. Its
             success rule must match the split's.
         seed: seed of the sampling generator (see :meth:`seed`).
@@ -109,6 +144,12 @@ class EpisodeSource:
             self.scenes = self.scenes[:num_scenes]
         if not self.sample and not self.episodes:
             raise ValueError(f"split={split!r} has no episodes; use sample=True")
+        if is_split_file(split):  # a user's file: every episode must be runnable
+            for ep in self.episodes:
+                problem = episode_problem(self.store, ep)
+                if problem is not None:
+                    raise ValueError(f"split={split!r}: episode {ep.episode_id!r} in "
+                                     f"{ep.scene_id}: {problem}")
         self.skip: set[int] = set()  # split indices done by an earlier, resumed run
         self.seed(seed)
 

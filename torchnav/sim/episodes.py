@@ -190,17 +190,40 @@ def read_split(path: Path | str) -> SplitFile:
                      str(meta.get("success_rule", "semexp")))
 
 
+def is_split_file(split: str) -> bool:
+    """Return whether ``split`` names an episode file (``*.json.gz``) rather than a
+    shipped split."""
+    return str(split).endswith(".json.gz")
+
+
+def split_name(split: str) -> str:
+    """Return a short name of ``split``: the name of a shipped split, or an episode file's
+    name without ``.json.gz`` (for output folders).
+
+    >>> split_name("val"), split_name("/data/my_episodes.json.gz")
+    ('val', 'my_episodes')
+    """
+    return Path(split).name.removesuffix(".json.gz") if is_split_file(split) else split
+
+
 def split_path(name: str) -> Path:
-    """Return the path of a split shipped with torchnav."""
+    """Return the path of a split shipped with torchnav, or of an episode file."""
+    if is_split_file(name):
+        return Path(name)
     if name not in SPLITS:
-        raise ValueError(f"split={name!r} is unknown; allowed: {list(SPLITS)}")
+        raise ValueError(f"split={name!r} is unknown; allowed: {list(SPLITS)} or a path to "
+                         "an episode file (*.json.gz)")
     return Path(str(resources.files("torchnav") / "data" / "splits" / name / f"{name}.json.gz"))
 
 
 def load_split(name: str) -> SplitFile:
-    """Load a split shipped with torchnav (``train``, ``val``, ``val_mini``, ...)."""
+    """Load a split shipped with torchnav (``train``, ``val``, ``val_mini``, ...), or the
+    episode file at a path ending in ``.json.gz`` (Habitat's ObjectNav format, as
+    ``recipes/make_splits.py`` writes it)."""
     path = split_path(name)
     if not path.exists():
+        if is_split_file(name):
+            raise FileNotFoundError(f"split={name!r}: no such episode file")
         raise FileNotFoundError(f"split={name!r}: {path} is missing; run "
                                 "`python recipes/make_splits.py` to generate the splits")
     return read_split(path)

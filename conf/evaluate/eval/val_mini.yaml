@@ -1,4 +1,4 @@
-split: val_mini
+split: val_mini  # or the path of an episode file (*.json.gz): eval.split=my_episodes.json.gz
 num_envs: 8
 num_episodes: null  # null: the whole split
 macro_steps: 25
