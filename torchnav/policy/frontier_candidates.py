@@ -53,7 +53,8 @@ class FrontierCandidates(Transform):
                  fallback: float = 3.0, resolution: float = 0.05):
         if k < 1:
             raise ValueError(f"num_candidates={k} must be >= 1")
-        super().__init__(in_keys=[keys.GLOBAL_MAP, keys.POSE],
+        super().__init__(in_keys=[keys.GLOBAL_MAP, keys.GLOBAL_MAP_ORIGIN, keys.POSE,
+                                  keys.MAP_ORIGIN],
                          out_keys=[keys.FRONTIER_GOALS, keys.FRONTIER_FEATURES,
                                    keys.FRONTIER_MASK])
         self.k, self.m, self.res = k, map_size, resolution

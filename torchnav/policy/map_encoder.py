@@ -3,7 +3,7 @@
 The map (``map_std`` float, ``map_rgb`` uint8 scaled to [0, 1]) is max-pooled by
 ``pool`` (SemExp feeds its CNN a 2x max-pooled map too), run through the backbone, and
 its features are joined with 8-wide embeddings of the orientation bin (72) and of the
-goal category (6), as in SemExp, then two 256-wide ReLU layers.
+goal category (6), as in SemExp, then two ``hidden``-wide ReLU layers (256 by default).
 """
 
 from __future__ import annotations
