@@ -87,6 +87,25 @@ class NavigationOptions:
         seed: seed of the env, its episode sampling and its noise.
         video: record env 0's first episode (an ``EpisodeVideo`` after the planner).
         num_scenes: restrict a sampled split to its first houses (None: all).
+
+    Examples:
+        >>> from torchnav.env_layers import transforms_of
+        >>> opts = NavigationOptions("val_mini", num_envs=2, macro_steps=3, untrap=False)
+        >>> opts.map_size, opts.detector, opts.dynamic_goal
+        (240, 'gt', True)
+        >>> env = navigation_env(opts)  # the chain leaves out the switched-off stages
+        >>> len(transforms_of(env, UntrapHelper)), len(transforms_of(env, DynamicGoalSelection))
+        (0, 1)
+        >>> env.batch_size
+        torch.Size([2])
+        >>> NavigationOptions(macro_steps=0)
+        Traceback (most recent call last):
+        ...
+        ValueError: macro_steps=0 must be a positive int
+        >>> NavigationOptions(replan="never")
+        Traceback (most recent call last):
+        ...
+        ValueError: replan='never'; allowed: ['lazy', 'always']
     """
 
     split: str = "val_mini"

@@ -14,8 +14,9 @@ where it stopped and ends with the same table; another configuration in the same
 
 >>> import tempfile
 >>> from torchnav.recipe_config import compose_config
->>> cfg = compose_config("evaluate", ["eval.num_episodes=2", "eval.macro_steps=5",
-...                      "eval.max_steps=10", "progress=false", f"out_dir={tempfile.mkdtemp()}"])
+>>> cfg = compose_config("evaluate", ["eval.num_episodes=2", "eval.num_envs=2", "threads=1",
+...                      "eval.macro_steps=5", "eval.max_steps=10", "progress=false",
+...                      f"out_dir={tempfile.mkdtemp()}"])
 >>> result = evaluate(cfg)
 >>> result.summary["episodes"], len(result.records), sorted(result.records[0])[:3]
 (2, 2, ['category', 'd_dts', 'd_spl'])
@@ -51,11 +52,31 @@ class EvaluationResult:
 
     Args:
         out_dir: the run's directory.
-        summary: the metrics (SR, SPL, DTS, D-SR, D-SPL, D-DTS, their ``_ci`` half-widths,
-            ``episodes``, ``name``) over every recorded episode.
+        summary: the metrics (SR, SPL, DTS, D-SR, D-SPL, D-DTS, their ``_ci`` and
+            ``_ci_house`` half-widths, ``episodes``, ``name``) over every recorded episode.
         records: the per-episode records, by episode index.
         failures: episode outcome counts.
         report: the printed table, outcomes and timing.
+
+    Examples:
+        ``evaluate`` builds one from its ``ResultsStore`` and ``write_summary``; by hand:
+
+        >>> import tempfile, torch
+        >>> from torchnav.eval.results_store import ResultsStore
+        >>> from torchnav.eval.runner import EpisodeRecord
+        >>> from torchnav.eval.summary import write_summary
+        >>> store = ResultsStore(tempfile.mkdtemp(), {"policy": "by hand"})
+        >>> for i, end in enumerate([0.0, 0.25]):  # reached, stopped 0.25 m short
+        ...     store.append(EpisodeRecord(i, str(i), "tn1-s000003-f1-A", "chair", 0.5, end == 0,
+        ...                                torch.tensor([0.5, 0.25, end]),
+        ...                                torch.tensor([0.0, 0.25, 0.5]), stopped=True).as_row())
+        >>> summary, failures, table = write_summary(store, "by hand")
+        >>> result = EvaluationResult(store.dir, summary, list(store.records.values()),
+        ...                           failures, table)
+        >>> result.summary["episodes"], result.summary["SR"], result.failures
+        (2, 0.5, {'success': 1, 'wrong_object': 1})
+        >>> (result.out_dir / "summary.json").exists(), result.records[1]["failure"]
+        (True, 'wrong_object')
     """
 
     out_dir: Path

@@ -90,7 +90,40 @@ def training_env_options(cfg: DictConfig) -> tuple[NavigationOptions, dict]:
 
 
 class PPOTrainer:
-    """Run (or resume) the training ``cfg`` describes; see the module doc."""
+    """Run (or resume) the training ``cfg`` describes; see the module doc.
+
+    Building one checks ``cfg``, builds the actor-critic and its PPO update, and opens
+    ``out_dir``: it writes ``config.json`` and ``policy_init.pt`` (the untrained network)
+    for a new run, or restores the checkpoint with ``resume=true``; a checkpoint without
+    ``resume=true``, or a stored run of another configuration, is refused. Training
+    starts with :meth:`run`.
+
+    Args:
+        cfg: the training config, ``conf/train_ppo/``'s (e.g. from
+            :func:`~torchnav.recipe_config.compose_config`), checked by
+            :func:`~torchnav.recipe_config.check_config` before anything is written.
+        store: a scene cache shared by the in-process envs (the collector's with one
+            worker, and the evaluation env); None: each env builds its own.
+
+    Examples:
+        >>> import tempfile
+        >>> from pathlib import Path
+        >>> from torchnav.recipe_config import compose_config
+        >>> tiny = ["network=semexp", "train.compile=false", "train.num_envs=2",
+        ...         "train.horizon=2", "train.macro_steps=2", "train.max_steps=8",
+        ...         "train.num_scenes=1", "train.eval_every=0", "train.total_frames=8",
+        ...         "progress=false", "threads=1", f"out_dir={tempfile.mkdtemp()}"]
+        >>> trainer = PPOTrainer(compose_config("train_ppo", tiny))
+        >>> trainer.frames_per_batch, trainer.iterations, trainer.iteration  # 8 / (2 x 2)
+        (4, 2, 0)
+        >>> sorted(p.name for p in Path(trainer.cfg.out_dir).iterdir())
+        ['config.json', 'policy_init.pt']
+        >>> other = compose_config("train_ppo", tiny + ["train.horizon=4"])
+        >>> PPOTrainer(other)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        ValueError: out_dir=... (train.horizon: 2 in the stored run, 4 now); use another out_dir
+    """
 
     def __init__(self, cfg: DictConfig, store: SceneStore | None = None):
         check_config(cfg, "train_ppo")

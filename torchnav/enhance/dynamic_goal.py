@@ -6,18 +6,6 @@ only when the planner's distance to the current goal (``goal_distance``) is belo
 ``reached`` metres, or has been infinite (no path in the map) or above
 ``unreachable`` metres for ``patience`` consecutive low-level steps. An inverse
 transform: put it after ``LocalPlanner`` in the Compose so it runs before the planner.
-
->>> import torch
->>> from tensordict import TensorDict
->>> dgs = DynamicGoalSelection(patience=2)
->>> td = lambda g, d: TensorDict({"goal_world": torch.tensor([g]),
-...                               "goal_distance": torch.tensor([d])}, [1])
->>> dgs.inv(td([1.0, 1.0], float("inf")))["goal_world"].tolist()  # first goal: taken
-[[1.0, 1.0]]
->>> dgs.inv(td([5.0, 5.0], 3.0))["goal_world"].tolist()  # on the way: kept
-[[1.0, 1.0]]
->>> dgs.inv(td([5.0, 5.0], 0.2))["goal_world"].tolist()  # reached: switch
-[[5.0, 5.0]]
 """
 
 from __future__ import annotations
@@ -43,6 +31,19 @@ class DynamicGoalSelection(StatefulTransform):
 
     Per-env state (buffers): ``goal`` (B, 2) the goal handed to the planner, ``held``
     (B,) whether one is held, ``unreachable_steps`` (B,) its unreachable steps in a row.
+
+    Examples:
+        >>> import torch
+        >>> from tensordict import TensorDict
+        >>> dgs = DynamicGoalSelection(patience=2)
+        >>> td = lambda g, d: TensorDict({"goal_world": torch.tensor([g]),
+        ...                               "goal_distance": torch.tensor([d])}, [1])
+        >>> dgs.inv(td([1.0, 1.0], float("inf")))["goal_world"].tolist()  # first goal: taken
+        [[1.0, 1.0]]
+        >>> dgs.inv(td([5.0, 5.0], 3.0))["goal_world"].tolist()  # on the way: kept
+        [[1.0, 1.0]]
+        >>> dgs.inv(td([5.0, 5.0], 0.2))["goal_world"].tolist()  # reached: switch
+        [[5.0, 5.0]]
     """
 
     def __init__(self, reached: float = 0.5, unreachable: float = math.inf, patience: int = 10):

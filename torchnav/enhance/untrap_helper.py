@@ -7,16 +7,6 @@ action: a turn if the last action was forward, otherwise forward, until a forwar
 gets through. The turn direction alternates from one trap event to the next. A stop
 is never overridden. An inverse transform: put it before ``LocalPlanner`` in the
 Compose so it runs after the planner on the way down.
-
->>> import torch
->>> from torchrl.envs import TransformedEnv
->>> from torchnav.sim.env import ObjectNavEnv
->>> env = TransformedEnv(ObjectNavEnv("val_mini"), UntrapHelper(block_threshold=3))
->>> td = env.reset()
->>> for _ in range(40):  # always "forward": against a wall the helper turns away
-...     td = env.step_mdp(env.step(td.set("action", torch.ones(1, dtype=torch.long))))
->>> bool(td["path_length"] > 1.0)
-True
 """
 
 from __future__ import annotations
@@ -42,6 +32,17 @@ class UntrapHelper(StatefulTransform):
     Per-env state (buffers): ``count`` (B,) blocked forward moves in a row, ``turn``
     (B,) the escape turn of the current trap event, ``last_action`` (B,) the action
     executed last, ``last_pose`` (B, 3) the pose before it (NaN after a reset).
+
+    Examples:
+        >>> import torch
+        >>> from torchrl.envs import TransformedEnv
+        >>> from torchnav.sim.env import ObjectNavEnv
+        >>> env = TransformedEnv(ObjectNavEnv("val_mini"), UntrapHelper(block_threshold=3))
+        >>> td = env.reset()
+        >>> for _ in range(40):  # always "forward": against a wall the helper turns away
+        ...     td = env.step_mdp(env.step(td.set("action", torch.ones(1, dtype=torch.long))))
+        >>> bool(td["path_length"] > 1.0)
+        True
     """
 
     def __init__(self, block_threshold: int = 10, collision_threshold: float = 0.20):

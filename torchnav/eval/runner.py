@@ -33,7 +33,38 @@ from torchnav.sim.env import ObjectNavEnv
 
 @dataclass(frozen=True)
 class EpisodeRecord:
-    """The trace and outcome of one finished episode."""
+    """The trace and outcome of one finished episode.
+
+    Attributes:
+        episode_index: index of the episode in its source (``episode_index`` key).
+        episode_id: the episode's id in its split.
+        scene_id: scene id of the house.
+        object_category: goal category name.
+        geodesic_distance: geodesic metres from the start to the success region.
+        success: the episode succeeded (stop called inside the success region).
+        distance: (T + 1,) geodesic metres to the success region after each of the T
+            steps, index 0 at the start.
+        path_length: (T + 1,) metres travelled after each step, index 0 at the start (0).
+        stopped: the agent called stop.
+        goal_seen: the goal category reached the semantic map; None when the chain has
+            no map.
+        wrong_floor: the episode ended on another storey than the episode's.
+
+    Examples:
+        >>> import torch
+        >>> rec = EpisodeRecord(3, "12", "tn1-s000003-f1-A", "chair", 0.75, True,
+        ...                     distance=torch.tensor([0.75, 0.5, 0.25, 0.0]),
+        ...                     path_length=torch.tensor([0.0, 0.25, 0.5, 0.75]), stopped=True)
+        >>> rec.num_steps, rec.failure
+        (3, 'success')
+        >>> row = rec.as_row()
+        >>> row["steps"], row["spl"], row["dts"]
+        (3, 1.0, 0.0)
+        >>> EpisodeRecord(3, "12", "tn1-s000003-f1-A", "chair", 0.75, False,
+        ...               distance=torch.tensor([0.75, 0.5]), path_length=torch.tensor([0.0, 0.25]),
+        ...               stopped=True).failure  # stopped outside the success region
+        'wrong_object'
+    """
 
     episode_index: int
     episode_id: str

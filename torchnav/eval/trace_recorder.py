@@ -5,14 +5,6 @@ Each env writes its distance to the goal's success region and its path length in
 has appeared in its semantic map (when the chain has one). Inside a ``MacroStep``
 chain it runs every low-level step, so the runner gets full traces for the dynamic
 metrics even though it only sees every 25th step. No Python work per env and step.
-
->>> from torchrl.envs import TransformedEnv
->>> from torchnav.sim.env import ObjectNavEnv
->>> rec = TraceRecorder(max_steps=10)
->>> env = TransformedEnv(ObjectNavEnv("val_mini", max_steps=10), rec)
->>> _ = env.rollout(3)
->>> rec.path.shape, bool(rec.distance[0, 0] > 0)
-(torch.Size([1, 11]), True)
 """
 
 from __future__ import annotations
@@ -36,6 +28,15 @@ class TraceRecorder(StatefulTransform):
     Its state (buffers, allocated on the first reset): ``distance`` and ``path`` (B,
     max_steps + 1), the trace so far of the episode each env is running, and ``seen``
     (B,) whether its goal category has reached the map.
+
+    Examples:
+        >>> from torchrl.envs import TransformedEnv
+        >>> from torchnav.sim.env import ObjectNavEnv
+        >>> rec = TraceRecorder(max_steps=10)
+        >>> env = TransformedEnv(ObjectNavEnv("val_mini", max_steps=10), rec)
+        >>> _ = env.rollout(3)
+        >>> rec.path.shape, bool(rec.distance[0, 0] > 0)
+        (torch.Size([1, 11]), True)
     """
 
     def __init__(self, max_steps: int = 500):

@@ -5,12 +5,6 @@ study's discrete action space; SemExp-style map corners by default), or the per-
 ``frontier_goals`` that :class:`~torchnav.policy.frontier_candidates.FrontierCandidates`
 writes (the frontier action space). An inverse transform: put it after
 ``GoalToWorld`` so it runs first on the way down.
-
->>> import torch
->>> from tensordict import TensorDict
->>> t = CandidateGoal(corner_candidates())
->>> t.inv(TensorDict({"goal_index": torch.tensor([0, 3])}, [2]))["goal"].tolist()
-[[0.05000000074505806, 0.05000000074505806], [0.949999988079071, 0.949999988079071]]
 """
 
 from __future__ import annotations
@@ -34,7 +28,25 @@ def corner_candidates(margin: float = 0.05) -> list[tuple[float, float]]:
 class CandidateGoal(Transform):
     """Inverse transform ``goal_index`` -> ``goal``; see the module doc.
 
-    ``candidates``: (K, 2) fixed goals, or an int K to read ``frontier_goals``."""
+    Args:
+        candidates: either the K fixed goals, a (K, 2) sequence of (row, col) fractions of
+            the local map, each in [0, 1] (e.g. :func:`corner_candidates`); or an int K >= 1
+            to pick among the K per-step ``frontier_goals`` (B, K, 2) of the tensordict.
+            ``goal_index`` becomes a ``Categorical(K)`` action; an index outside 0..K-1 is
+            refused.
+
+    Examples:
+        >>> import torch
+        >>> from tensordict import TensorDict
+        >>> t = CandidateGoal(corner_candidates())
+        >>> t.inv(TensorDict({"goal_index": torch.tensor([0, 3])}, [2]))["goal"].tolist()
+        [[0.05000000074505806, 0.05000000074505806], [0.949999988079071, 0.949999988079071]]
+        >>> frontier = CandidateGoal(2)  # the frontier action space: per-env candidates
+        >>> td = TensorDict({"goal_index": torch.tensor([1]),
+        ...                  "frontier_goals": torch.tensor([[[0.1, 0.2], [0.7, 0.4]]])}, [1])
+        >>> frontier.inv(td)["goal"].tolist()
+        [[0.699999988079071, 0.4000000059604645]]
+    """
 
     def __init__(self, candidates: Sequence[Sequence[float]] | int):
         super().__init__(in_keys_inv=[keys.GOAL_INDEX], out_keys_inv=[keys.GOAL])

@@ -29,17 +29,6 @@ cells farther from the goal than the agent cannot change its next step.
 
 Writes ``action`` (inverse) and, after the step, ``goal_distance``: the planned map
 distance (m) from the agent to its goal cells (inf if unreachable).
-
->>> from torchrl.envs import TransformedEnv, Compose
->>> from torchnav.sim.env import ObjectNavEnv
->>> from torchnav.sim.render_rgbd import RenderRGBD
->>> from torchnav.perception.semantic_map import SemanticMap
->>> env = TransformedEnv(ObjectNavEnv("val_mini", num_envs=2), Compose(
-...     RenderRGBD(), SemanticMap(semantic_key="semantic_gt"), LocalPlanner()))
->>> td = env.reset()
->>> td = env.step(td.set("goal_world", td["pose"][:, :2] + 3.0))
->>> bool(td["next", "goal_distance"].isfinite().all())  # planned a path for both envs
-True
 """
 
 from __future__ import annotations
@@ -99,6 +88,18 @@ class LocalPlanner(StatefulTransform):
     ``last_pose`` (B, 3) and ``last_action`` (B,) of the previous step,
     ``collision_width`` (B,) SemExp's widening collision box, ``goal_distance`` (B,) the
     agent's field value and ``search_limit`` (B,) up to which the field is exact.
+
+    Examples:
+        >>> from torchrl.envs import TransformedEnv, Compose
+        >>> from torchnav.sim.env import ObjectNavEnv
+        >>> from torchnav.sim.render_rgbd import RenderRGBD
+        >>> from torchnav.perception.semantic_map import SemanticMap
+        >>> env = TransformedEnv(ObjectNavEnv("val_mini", num_envs=2), Compose(
+        ...     RenderRGBD(), SemanticMap(semantic_key="semantic_gt"), LocalPlanner()))
+        >>> td = env.reset()
+        >>> td = env.step(td.set("goal_world", td["pose"][:, :2] + 3.0))
+        >>> bool(td["next", "goal_distance"].isfinite().all())  # planned a path for both envs
+        True
     """
 
     def __init__(self, resolution: float = 0.05, obstacle_dilation: float = 0.15,

@@ -6,13 +6,6 @@ whose quadrant has the smallest explored fraction (``local_map`` channel 1), the
 index on a tie. It is the greedy rule that the discrete (corner) PPO policy would have
 to learn from the map to explore fastest, so it bounds what learning that one map
 feature can add to the corner action space.
-
->>> import torch
->>> from tensordict import TensorDict
->>> m = torch.ones(1, 20, 4, 4, dtype=torch.uint8)
->>> m[0, 1, 2:, :2] = 0  # (row hi, col lo) unexplored: corner 2
->>> UnexploredCornerGoal()(TensorDict({"local_map": m}, [1]))["goal"].tolist()
-[[0.949999988079071, 0.05000000074505806]]
 """
 
 from __future__ import annotations
@@ -40,7 +33,20 @@ def quadrant_explored(local_map: torch.Tensor) -> torch.Tensor:
 
 
 class UnexploredCornerGoal(TensorDictModuleBase):
-    """Goal = the corner candidate of the least-explored local-map quadrant."""
+    """Goal = the corner candidate of the least-explored local-map quadrant.
+
+    It takes no arguments and keeps no per-env state: it reads ``local_map`` (B, C, M, M)
+    and writes ``goal`` (B, 2), a (row, col) fraction of the local map, one of the four
+    rows of its ``corners`` buffer (:func:`~torchnav.nav.candidate_goal.corner_candidates`).
+
+    Examples:
+        >>> import torch
+        >>> from tensordict import TensorDict
+        >>> m = torch.ones(1, 20, 4, 4, dtype=torch.uint8)
+        >>> m[0, 1, 2:, :2] = 0  # (row hi, col lo) unexplored: corner 2
+        >>> UnexploredCornerGoal()(TensorDict({"local_map": m}, [1]))["goal"].tolist()
+        [[0.949999988079071, 0.05000000074505806]]
+    """
 
     def __init__(self):
         super().__init__()

@@ -11,18 +11,6 @@
 
 Every mode also writes ``orientation``, the heading in 72 bins of 5 degrees; the goal
 category is the env's ``goal_category`` entry, passed through untouched.
-
->>> from torchrl.envs import TransformedEnv, Compose
->>> from torchnav.sim.env import ObjectNavEnv
->>> from torchnav.sim.render_rgbd import RenderRGBD
->>> from torchnav.perception.semantic_map import SemanticMap
->>> env = TransformedEnv(ObjectNavEnv("val_mini", num_envs=1), Compose(
-...     RenderRGBD(), SemanticMap(semantic_key="semantic_gt"), MapObservation("compressed")))
->>> td = env.reset()
->>> td["map_rgb"].shape, td["orientation"].dtype
-(torch.Size([1, 3, 240, 240]), torch.int64)
->>> MapObservation("standard")(td)["map_std"].shape  # outside an env
-torch.Size([1, 24, 240, 240])
 """
 
 from __future__ import annotations
@@ -50,7 +38,29 @@ def orientation_bin(yaw: torch.Tensor) -> torch.Tensor:
 
 
 class MapObservation(Transform):
-    """Encode ``local_map`` / ``global_map`` for the policy; see the module doc."""
+    """Encode ``local_map`` / ``global_map`` for the policy; see the module doc.
+
+    Args:
+        mode: the encoding, one of ``"standard"`` (``map_std``), ``"compressed"``
+            (``map_rgb``) or ``"height"`` (``map_std`` with heights in the obstacle
+            channels; the chain's ``SemanticMap`` needs ``height_map=True``).
+        max_height: metres above the floor that map to 1 in ``"height"`` mode (> 0; the
+            default is the top of the obstacle band). Unused by the other modes.
+
+    Examples:
+        >>> from torchrl.envs import TransformedEnv, Compose
+        >>> from torchnav.sim.env import ObjectNavEnv
+        >>> from torchnav.sim.render_rgbd import RenderRGBD
+        >>> from torchnav.perception.semantic_map import SemanticMap
+        >>> env = TransformedEnv(ObjectNavEnv("val_mini", num_envs=1), Compose(
+        ...     RenderRGBD(), SemanticMap(semantic_key="semantic_gt"),
+        ...     MapObservation("compressed")))
+        >>> td = env.reset()
+        >>> td["map_rgb"].shape, td["orientation"].dtype
+        (torch.Size([1, 3, 240, 240]), torch.int64)
+        >>> MapObservation("standard")(td)["map_std"].shape  # outside an env
+        torch.Size([1, 24, 240, 240])
+    """
 
     def __init__(self, mode: str = "standard", max_height: float = 0.88):
         if mode not in MODES:

@@ -71,6 +71,14 @@ class MapCells(NamedTuple):
         in_global: indices into the flat (B, C, 2M + 2, 2M + 2) global map.
         in_window: indices into the flat (B, C, M + 2, M + 2) local window.
         in_pooled: indices into the flat (B, 4, M + 2, M + 2) pooled global map.
+
+    Examples:
+        >>> cells = MapCells(torch.tensor([[45, 46, 47]]), torch.tensor([[13, 14, 15]]),
+        ...                  torch.tensor([[7, 8, 9]]))  # (B, N) = (1, 3) points
+        >>> cells.masked(torch.tensor([[True, False, True]])).in_global.tolist()  # 0: border
+        [[45, 0, 47]]
+        >>> cells.take(torch.tensor([2, 0])).in_window.tolist()  # flat point numbers
+        [15, 13]
     """
 
     in_global: torch.Tensor
