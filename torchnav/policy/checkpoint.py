@@ -2,8 +2,11 @@
 
 A checkpoint is a dict with ``spec`` (:meth:`PolicySpec.as_dict`) and ``model`` (the
 actor-critic's state dict), plus, for a training run, the optimizer, schedule, RNG
-states and counters. :func:`load_actor_critic` refuses a file whose network differs
-from the one asked for, naming the fields.
+states and counters: tensors and plain data only, so it loads with
+``torch.load(weights_only=True)``. A file holding any other pickled object (which could
+run code when loaded) is refused by name without being unpickled past that object.
+:func:`load_actor_critic` refuses a file whose network differs from the one asked for,
+naming the fields.
 
 >>> import tempfile, pathlib
 >>> from torchnav.policy.actor_critic import ActorCritic, PolicySpec
@@ -17,6 +20,7 @@ True
 from __future__ import annotations
 
 import os
+import pickle
 import random
 from pathlib import Path
 
@@ -35,15 +39,25 @@ def save_atomic(obj: dict, path: str | Path) -> None:
 
 
 def rng_state() -> dict:
-    """Return the torch, numpy and Python RNG states."""
-    return {"torch": torch.get_rng_state(), "numpy": np.random.get_state(),
+    """Return the torch, numpy and Python RNG states, as tensors and plain data.
+
+    >>> state = rng_state()
+    >>> a = np.random.rand(); set_rng_state(state); a == np.random.rand()
+    True
+    """
+    kind, keys, pos, has_gauss, gauss = np.random.get_state()
+    return {"torch": torch.get_rng_state(),
+            "numpy": {"kind": kind, "keys": torch.from_numpy(keys.astype(np.int64)),
+                      "pos": int(pos), "has_gauss": int(has_gauss), "gauss": float(gauss)},
             "python": random.getstate()}
 
 
 def set_rng_state(state: dict) -> None:
     """Restore the states :func:`rng_state` returned."""
     torch.set_rng_state(state["torch"])
-    np.random.set_state(state["numpy"])
+    n = state["numpy"]
+    np.random.set_state((n["kind"], n["keys"].numpy().astype(np.uint32), n["pos"],
+                         n["has_gauss"], n["gauss"]))
     random.setstate(state["python"])
 
 
@@ -52,7 +66,16 @@ def read_checkpoint(path: str | Path) -> dict:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"checkpoint={str(path)!r}: no such file")
-    ckpt = torch.load(path, map_location="cpu", weights_only=False)
+    try:
+        ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    except pickle.UnpicklingError as e:
+        raise ValueError(f"checkpoint={str(path)!r} is refused: it is not a torch file of "
+                         "tensors and plain data (torchnav checkpoints are; a file holding "
+                         "other pickled objects could run code when loaded). Torch said: "
+                         f"{str(e).splitlines()[0]}") from None
+    except (RuntimeError, EOFError) as e:
+        raise ValueError(f"checkpoint={str(path)!r} is not a torch checkpoint file "
+                         f"({str(e).splitlines()[0]})") from None
     if not isinstance(ckpt, dict) or "spec" not in ckpt or "model" not in ckpt:
         raise ValueError(f"checkpoint={str(path)!r} is not a torchnav policy checkpoint "
                          "(it needs 'spec' and 'model' entries)")
