@@ -148,3 +148,32 @@ def test_spec_bounds_stay_small_and_grow_only_by_scalars_with_the_batch(obs, sto
                                      store=store).observation_spec) for b in (1, 4)]
     assert sizes[1] < 3_000_000  # the 24 x 240 x 240 map_std alone took 22 MB at B = 4
     assert sizes[1] - sizes[0] < 3 * 1024  # per env: the scalar entries' bounds only
+
+
+def test_a_reset_leaves_no_state_of_the_previous_episode(store):
+    """Whatever ran in a slot before, a reset to the same episodes gives the same state as
+    a fresh chain's: every buffer is scrambled first, so state a reset forgets shows."""
+    from torchnav.eval.runner import objectnav_env
+
+    used = navigation_env(_options(2, video=True), store=store)
+    td = used.reset()
+    used.step(_goals(used, td))
+    for t in _transforms(used):
+        for name, buf in t._buffers.items():
+            if buf is None or name in t._non_persistent_buffers_set:  # scratch, kept zero
+                continue
+            if buf.is_floating_point():
+                buf.uniform_(-3.0, 3.0)
+            elif buf.dtype == torch.bool:
+                buf.bernoulli_(0.5)
+            else:
+                buf.random_(0, 3)
+    objectnav_env(used).source.seed(0)  # hand out the first episodes again
+    used.reset()
+    fresh = navigation_env(_options(2, video=True), store=store)
+    fresh.reset()
+    a, b = _state(used), _state(fresh)
+    kept = [k for k in b if not torch.equal(a[k].nan_to_num(-99.0), b[k].nan_to_num(-99.0))]
+    names = {f"{i}.": type(t).__name__ for i, t in enumerate(_transforms(fresh))}
+    assert kept == [], "state a reset keeps: " + ", ".join(
+        f"{names[k.split('.')[0] + '.']}.{k.split('.', 1)[1]}" for k in kept)

@@ -77,5 +77,8 @@ class DynamicGoalSelection(StatefulTransform):
                ) -> TensorDictBase:
         b = tensordict_reset.batch_size[0]
         self._ensure(b, tensordict_reset.device)
-        self.held &= ~reset_mask(tensordict, tensordict_reset)
+        mask = reset_mask(tensordict, tensordict_reset)
+        self.held &= ~mask
+        self.goal = torch.where(mask[:, None], 0.0, self.goal)
+        self.unreachable_steps = torch.where(mask, 0, self.unreachable_steps)
         return tensordict_reset

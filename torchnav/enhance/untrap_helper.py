@@ -86,6 +86,7 @@ class UntrapHelper(StatefulTransform):
         self._ensure(pose.shape[0], pose.device)
         mask = reset_mask(tensordict, tensordict_reset)
         self.count = torch.where(mask, 0, self.count)
+        self.turn = torch.where(mask, RIGHT, self.turn)  # an episode starts as in a fresh slot
         self.last_action = torch.where(mask, STOP, self.last_action)
         self.last_pose = torch.where(mask[:, None], math.nan, self.last_pose)
         return tensordict_reset

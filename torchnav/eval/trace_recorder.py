@@ -56,8 +56,10 @@ class TraceRecorder(StatefulTransform):
             self.seen = torch.zeros(b, dtype=torch.bool, device=dev)
         rows = torch.arange(b, device=dev)
         steps = td[keys.EPISODE_STEPS].clamp_max(t_max - 1)
-        if mask is not None:
+        if mask is not None:  # an episode's trace starts as in a fresh recorder
             self.seen &= ~mask
+            self.distance[mask] = 0.0
+            self.path[mask] = 0.0
         self.distance[rows, steps] = td[keys.DISTANCE_TO_GOAL]
         self.path[rows, steps] = td[keys.PATH_LENGTH]
         if keys.LOCAL_MAP in td:

@@ -145,14 +145,19 @@ class LocalPlanner(StatefulTransform):
         self.search_limit = torch.full((b,), math.inf, device=device)
 
     def reset_envs(self, mask: torch.Tensor) -> None:
-        """Forget plans, collisions and the last move of the envs in ``mask`` (B,)."""
+        """Forget plans, collisions and the last move of the envs in ``mask`` (B,): their
+        state is a fresh planner's."""
         if self.field is None:
             return
-        self.collision_map[mask] = False
+        for name in ("goal_cells", "category_cells", "category_goal", "planned_traversable",
+                     "collision_map"):
+            getattr(self, name)[mask] = False
+        for name in ("field", "goal_distance", "search_limit"):
+            getattr(self, name)[mask] = math.inf
         self.field_origin[mask] = math.nan
         self.last_pose[mask] = math.nan
+        self.last_action[mask] = STOP
         self.collision_width[mask] = 1
-        self.goal_distance[mask] = math.inf
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase
                ) -> TensorDictBase:
