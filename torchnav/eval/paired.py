@@ -54,7 +54,7 @@ def episode_means(run_dirs: str | Path | Sequence[str | Path],
         path = Path(d) / "episodes.jsonl"
         if not path.exists():
             raise FileNotFoundError(f"run_dir={str(d)!r} holds no episodes.jsonl")
-        records, _ = stored_records(path.read_text())
+        records, _, _ = stored_records(path.read_text())
         for i, r in records.items():
             if not isinstance(r.get(key), (int, float)):
                 raise KeyError(f"key={key}: episode {i} of {path} holds no number for it; "
@@ -76,7 +76,7 @@ def compare(a: dict[int, float], b: dict[int, float]) -> tuple[int, int, float]:
 
 def episode_houses(run_dir: str | Path) -> dict[int, str]:
     """Return {episode_index: scene_id} of a run's records (those that name their scene)."""
-    records, _ = stored_records((Path(run_dir) / "episodes.jsonl").read_text())
+    records, _, _ = stored_records((Path(run_dir) / "episodes.jsonl").read_text())
     return {i: r["scene_id"] for i, r in records.items() if isinstance(r.get("scene_id"), str)}
 
 

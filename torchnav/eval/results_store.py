@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import warnings
 from pathlib import Path
 
 
@@ -25,26 +26,35 @@ def config_diff(old: dict, new: dict, prefix: str = "") -> list[str]:
     return out
 
 
-def stored_records(text: str) -> tuple[dict[int, dict], int]:
-    """Return ({episode_index: record}, characters kept) of an ``episodes.jsonl`` text.
+def stored_records(text: str) -> tuple[dict[int, dict], int, list[int]]:
+    """Return ({episode_index: record}, characters kept, bad line numbers) of an
+    ``episodes.jsonl`` text.
 
-    Reading stops at a torn last line (no newline, or not JSON); a repeated index keeps
-    its first record.
+    Only a torn last line (no newline: a killed run's) is left out of the characters
+    kept. A damaged line elsewhere (not JSON, or not a record with an integer
+    ``episode_index``, blank lines included) is skipped and numbered (from 1), never
+    dropped with what follows it; a repeated index keeps its first record.
 
     >>> stored_records('{"episode_index": 2}\\n{"episode_index": 2, "x": 1}\\n{"epi')
-    ({2: {'episode_index': 2}}, 50)
+    ({2: {'episode_index': 2}}, 50, [])
+    >>> stored_records('{"episode_index": 0}\\n{"epis\\n\\n[1]\\n{"episode_index": 4}\\n')[::2]
+    ({0: {'episode_index': 0}, 4: {'episode_index': 4}}, [2, 3, 4])
     """
-    records, kept = {}, 0
-    for line in text.splitlines(keepends=True):
+    records, kept, bad = {}, 0, []
+    for number, line in enumerate(text.splitlines(keepends=True), 1):
+        if not line.endswith("\n"):
+            break  # a torn last line from a killed run
+        kept += len(line)
         try:
             rec = json.loads(line)
+            index = rec.get("episode_index") if isinstance(rec, dict) else None
         except json.JSONDecodeError:
-            break  # a torn last line from a killed run
-        if not line.endswith("\n"):
-            break
-        records.setdefault(int(rec["episode_index"]), rec)
-        kept += len(line)
-    return records, kept
+            index = None
+        if isinstance(index, int) and not isinstance(index, bool):
+            records.setdefault(index, rec)
+        else:
+            bad.append(number)
+    return records, kept, bad
 
 
 class ResultsStore:
@@ -86,8 +96,11 @@ class ResultsStore:
         self.records: dict[int, dict] = {}
         if self.path.exists():
             text = self.path.read_text()
-            self.records, kept = stored_records(text)
-            if kept != len(text):
+            self.records, kept, bad = stored_records(text)
+            if bad:
+                warnings.warn(f"{self.path}: lines {bad} are not episode records; skipped "
+                              "(the file keeps them, and every other record)", stacklevel=2)
+            if kept != len(text):  # only a torn last line is cut
                 self.path.write_text(text[:kept])
 
     @property

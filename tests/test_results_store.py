@@ -1,0 +1,23 @@
+"""ResultsStore never drops good records: a damaged line is skipped and named, only a
+torn last line is cut."""
+
+import json
+
+import pytest
+
+from torchnav.eval.results_store import ResultsStore
+
+
+def test_a_damaged_line_is_skipped_and_named_and_the_records_after_it_stay(tmp_path):
+    lines = [json.dumps({"episode_index": i, "success": 1.0}) for i in range(5)]
+    text = "\n".join([lines[0], lines[1][:15], "", '{"not": "a record"}', lines[2], lines[3],
+                      lines[4]]) + "\n" + lines[4][:10]  # ... and a torn last line
+    (tmp_path / "episodes.jsonl").write_text(text)
+    with pytest.warns(UserWarning, match=r"lines \[2, 3, 4\] are not episode records"):
+        store = ResultsStore(tmp_path, {"run": 1})
+    assert store.done == {0, 2, 3, 4}
+    kept = (tmp_path / "episodes.jsonl").read_text()
+    assert kept == text[: text.rindex("\n") + 1]  # every line but the torn last one
+    store.append({"episode_index": 1, "success": 0.0})
+    with pytest.warns(UserWarning, match="not episode records"):
+        assert ResultsStore(tmp_path, {"run": 1}).done == {0, 1, 2, 3, 4}
