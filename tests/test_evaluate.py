@@ -29,6 +29,10 @@ def test_evaluate_resumes_to_the_same_table(tmp_path, store):
     assert {"failure", "spl", "d_spl", "steps", "path_length", "category"} <= set(rows[0])
     for name in ("summary.md", "summary.csv", "summary.json", "failures.json"):
         assert (part / name).exists()
+    shorter = evaluate(_cfg(part, "eval.num_episodes=1"), store)  # 2 stored, 1 asked for
+    assert shorter.summary["episodes"] == 1 and [r["episode_index"] for r in
+                                                 shorter.records] == [0]
+    evaluate(_cfg(part, "eval.num_episodes=2"), store)  # the summary files of both again
     table = results_table([tmp_path / "fresh", part]).splitlines()
     assert len(table) == 4 and table[2] == table[3] == fresh.report.splitlines()[2]
     with pytest.raises(FileNotFoundError, match="nowhere"):

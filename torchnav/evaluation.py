@@ -54,7 +54,8 @@ class EvaluationResult:
         out_dir: the run's directory.
         summary: the metrics (SR, SPL, DTS, D-SR, D-SPL, D-DTS, their ``_ci`` and
             ``_ci_house`` half-widths, ``episodes``, ``name``) over every recorded episode.
-        records: the per-episode records, by episode index.
+        records: the per-episode records of the episodes asked for (indices below
+            ``eval.num_episodes``), by episode index.
         failures: episode outcome counts.
         report: the printed table, outcomes and timing.
 
@@ -138,7 +139,8 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> EvaluationResu
             steps += rec.num_steps
     wall = time.perf_counter() - t0
     name = f"{cfg.policy.name} / {cfg.detector.name} / {cfg.mapping.name} / {cfg.enhance.name}"
-    summary, failures, table = write_summary(results, f"{name} / {e.split}")
+    # the episodes asked for: a shorter rerun of a longer run summarises its own episodes
+    summary, failures, table = write_summary(results, f"{name} / {e.split}", total)
     outcomes = ", ".join(f"{k} {v}" for k, v in failures.items())
     report = f"{table}\n\nepisode outcomes: {outcomes}"
     videos = transforms_of(env, EpisodeVideo)
@@ -149,5 +151,5 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> EvaluationResu
         report += (f"\n\n{todo} episodes, {steps} low-level steps in {wall:.0f} s "
                    f"({steps / wall:.0f} steps/s, B={e.num_envs})")
     report += f"\nwrote {results.dir}/summary.md, summary.csv, summary.json, episodes.jsonl"
-    records = [results.records[i] for i in sorted(results.records)]
+    records = [results.records[i] for i in sorted(results.records) if i < total]
     return EvaluationResult(results.dir, summary, records, failures, report)
