@@ -56,9 +56,16 @@ class DynamicGoalSelection(StatefulTransform):
 
     def _ensure(self, b: int, device) -> None:
         if self.held is None or self.held.shape[0] != b:
-            self.goal = torch.zeros(b, 2, device=device)
-            self.held = torch.zeros(b, dtype=torch.bool, device=device)
-            self.unreachable_steps = torch.zeros(b, dtype=torch.long, device=device)
+            self.goal = torch.empty(b, 2, device=device)
+            self.held = torch.empty(b, dtype=torch.bool, device=device)
+            self.unreachable_steps = torch.empty(b, dtype=torch.long, device=device)
+            self._restart(torch.ones(b, dtype=torch.bool, device=device))
+
+    def _restart(self, mask: torch.Tensor) -> None:
+        """Give the envs in ``mask`` (B,) a fresh collector's state (no goal held)."""
+        self.held = self.held & ~mask
+        self.goal = torch.where(mask[:, None], 0.0, self.goal)
+        self.unreachable_steps = torch.where(mask, 0, self.unreachable_steps)
 
     def _inv_call(self, td: TensorDictBase) -> TensorDictBase:
         proposal = td[keys.GOAL_WORLD]
@@ -77,8 +84,5 @@ class DynamicGoalSelection(StatefulTransform):
                ) -> TensorDictBase:
         b = tensordict_reset.batch_size[0]
         self._ensure(b, tensordict_reset.device)
-        mask = reset_mask(tensordict, tensordict_reset)
-        self.held &= ~mask
-        self.goal = torch.where(mask[:, None], 0.0, self.goal)
-        self.unreachable_steps = torch.where(mask, 0, self.unreachable_steps)
+        self._restart(reset_mask(tensordict, tensordict_reset))
         return tensordict_reset

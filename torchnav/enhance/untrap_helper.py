@@ -55,10 +55,17 @@ class UntrapHelper(StatefulTransform):
 
     def _ensure(self, b: int, device) -> None:
         if self.count is None or self.count.shape[0] != b:
-            self.count = torch.zeros(b, dtype=torch.long, device=device)
-            self.turn = torch.full((b,), RIGHT, dtype=torch.long, device=device)
-            self.last_action = torch.zeros(b, dtype=torch.long, device=device)
-            self.last_pose = torch.full((b, 3), math.nan, device=device)
+            for name in ("count", "turn", "last_action"):
+                setattr(self, name, torch.empty(b, dtype=torch.long, device=device))
+            self.last_pose = torch.empty(b, 3, device=device)
+            self._restart(torch.ones(b, dtype=torch.bool, device=device))
+
+    def _restart(self, mask: torch.Tensor) -> None:
+        """Give the envs in ``mask`` (B,) a fresh helper's state."""
+        self.count = torch.where(mask, 0, self.count)
+        self.turn = torch.where(mask, RIGHT, self.turn)
+        self.last_action = torch.where(mask, STOP, self.last_action)
+        self.last_pose = torch.where(mask[:, None], math.nan, self.last_pose)
 
     def _inv_call(self, td: TensorDictBase) -> TensorDictBase:
         pose, action = td[keys.POSE], td[keys.ACTION].reshape(-1)
@@ -84,9 +91,5 @@ class UntrapHelper(StatefulTransform):
                ) -> TensorDictBase:
         pose = tensordict_reset[keys.POSE]
         self._ensure(pose.shape[0], pose.device)
-        mask = reset_mask(tensordict, tensordict_reset)
-        self.count = torch.where(mask, 0, self.count)
-        self.turn = torch.where(mask, RIGHT, self.turn)  # an episode starts as in a fresh slot
-        self.last_action = torch.where(mask, STOP, self.last_action)
-        self.last_pose = torch.where(mask[:, None], math.nan, self.last_pose)
+        self._restart(reset_mask(tensordict, tensordict_reset))  # as in a fresh slot
         return tensordict_reset

@@ -131,18 +131,17 @@ class LocalPlanner(StatefulTransform):
         if self.field is not None and self.field.shape[0] == b and self.field.shape[-1] == m:
             return
         grid = dict(dtype=torch.bool, device=device)
-        self.field = torch.full((b, m, m), math.inf, device=device)
-        self.goal_cells = torch.zeros(b, m, m, **grid)
-        self.category_cells = torch.zeros(b, m, m, **grid)
-        self.category_goal = torch.zeros(b, m, m, **grid)
-        self.planned_traversable = torch.zeros(b, m, m, **grid)
-        self.collision_map = torch.zeros(b, m, m, **grid)
-        self.field_origin = torch.full((b, 2), math.nan, device=device)
-        self.last_pose = torch.full((b, 3), math.nan, device=device)
-        self.last_action = torch.zeros(b, dtype=torch.long, device=device)
-        self.collision_width = torch.ones(b, dtype=torch.long, device=device)
-        self.goal_distance = torch.full((b,), math.inf, device=device)
-        self.search_limit = torch.full((b,), math.inf, device=device)
+        for name in ("goal_cells", "category_cells", "category_goal", "planned_traversable",
+                     "collision_map"):
+            setattr(self, name, torch.empty(b, m, m, **grid))
+        self.field = torch.empty(b, m, m, device=device)
+        self.field_origin = torch.empty(b, 2, device=device)
+        self.last_pose = torch.empty(b, 3, device=device)
+        self.last_action = torch.empty(b, dtype=torch.long, device=device)
+        self.collision_width = torch.empty(b, dtype=torch.long, device=device)
+        self.goal_distance = torch.empty(b, device=device)
+        self.search_limit = torch.empty(b, device=device)
+        self.reset_envs(torch.ones(b, dtype=torch.bool, device=device))  # the fresh values
 
     def reset_envs(self, mask: torch.Tensor) -> None:
         """Forget plans, collisions and the last move of the envs in ``mask`` (B,): their

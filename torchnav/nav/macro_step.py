@@ -21,12 +21,11 @@ steps the original transforms.
 from __future__ import annotations
 
 import torch
-from tensordict import TensorDict, TensorDictBase
+from tensordict import TensorDictBase
 from torchrl.data import Unbounded
 from torchrl.envs import EnvBase
 
 from torchnav import keys
-from torchnav.reset_mask import reset_mask
 
 
 class MacroStep(EnvBase):
@@ -72,17 +71,17 @@ class MacroStep(EnvBase):
         return True
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
-        # the mask before the inner reset, which takes "_reset" out of ``tensordict``
-        mask = reset_mask(tensordict, TensorDict(batch_size=self.batch_size,
-                                                 device=self.device))
+        # read before the inner reset, which takes "_reset" out of ``tensordict``
+        partial = None if tensordict is None else tensordict.get("_reset", None)
         out = self.env.reset(tensordict)
         # what the inner env saw last, whatever the transforms above keep: the reset envs'
         # new observation (a partial reset returns zeros for the others), the rest as before
-        if self._last is None or bool(mask.all()):
+        if self._last is None or partial is None or bool(partial.all()):
             self._last = out.clone(False)
         else:
             last = self._last.keys(True, True)
             common = [k for k in out.keys(True, True) if k in last]
+            mask = partial.reshape(self.batch_size)
             kept = out.select(*common).where(mask, self._last.select(*common))
             self._last = out.clone(False).update(kept)
         return out.set(keys.MACRO_STEPS, torch.zeros_like(out[keys.EPISODE_STEPS]))
