@@ -81,6 +81,19 @@ def test_objects_by_room_type_and_parts(houses):
     assert all(room == "kitchen" for c, room in where if c in ("oven", "refrigerator"))
 
 
+def test_objects_stay_out_of_walls(houses):
+    """Every object's box lies inside its room's interior (walls are WALL thick on each
+    side of a room's rectangle): potted plants' foliage, bed lengths and cabinet tops
+    once reached up to 10 cm into a wall."""
+    from torchnav.sim.house import WALL
+    for h in houses + [generate_house(s) for s in range(100_000, 100_012)]:
+        for o in h.objects:
+            x0, y0, x1, y1 = h.rooms[o.room].rect
+            bx0, by0, bx1, by1 = o.bbox[:4]
+            into_wall = max(x0 + WALL - bx0, y0 + WALL - by0, bx1 - x1 + WALL, by1 - y1 + WALL)
+            assert into_wall <= 1e-9, (h.scene_id, o.instance_id, o.semantic, into_wall)
+
+
 def test_look_alikes_share_colours(houses):
     def colours(cat):
         p = [h.primitives for h in houses]
@@ -130,6 +143,37 @@ def test_bad_input_names_the_field():
         generate_house(-1)
     with pytest.raises(ValueError, match="scene_id"):
         parse_scene_id("gibson/Allensville")
+    with pytest.raises(ValueError, match="generator version 1"):
+        parse_scene_id("tn1-s000003-f1-A")  # houses of an older generator are refused
     with pytest.raises(ValueError, match="appearance"):
         generate_house(1, 1, "Z")
     assert parse_scene_id(scene_id(12, 2, "B")) == (12, 2, "B")
+
+
+def test_navigable_cells_keep_the_agent_radius_from_every_solid():
+    """Reference: the exact distance from each navigable cell's centre to every box and
+    cylinder in the body band (a flat single-storey house) is at least the radius, and
+    the grid is not more cautious than one cell (5 cm) beyond it."""
+    from torchnav.sim.occupancy import AgentBody
+    from torchnav.sim.scene import CYLINDER
+    body = AgentBody()
+    for seed in (3, 7, 100_001):
+        h = generate_house(seed)
+        g, p = nav_grid(h, body), h.primitives
+        jj, ii = np.nonzero(g.navigable[0])
+        x = g.origin[0] + (ii + 0.5) * g.resolution
+        y = g.origin[1] + (jj + 0.5) * g.resolution
+        floor = h.storeys[0][0]
+        near = np.full(x.shape, np.inf)
+        for k in range(p.num):
+            z0, z1 = p.z[k]
+            if p.walkable[k] or not (z0 < floor + body.height and z1 > floor + body.max_climb):
+                continue
+            dx, dy = np.abs(x - p.center[k, 0]), np.abs(y - p.center[k, 1])
+            if p.kind[k] == CYLINDER:
+                d = np.hypot(dx, dy) - p.half[k, 0]
+            else:
+                d = np.hypot(np.maximum(dx - p.half[k, 0], 0), np.maximum(dy - p.half[k, 1], 0))
+            near = np.minimum(near, d)
+        assert near.min() >= body.radius - 1e-9, (h.scene_id, near.min())
+        assert near.min() < body.radius + g.resolution, (h.scene_id, near.min())

@@ -8,7 +8,6 @@ couch both have a low fabric base with an upright back, a chair is a small couch
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 from torchnav.categories import OTHER, category_id
@@ -136,9 +135,8 @@ def couch(p: Placement, rng, pal: Palette, w: float) -> float:
     return 0.45
 
 
-def bed(p: Placement, rng, pal: Palette, w: float) -> float:
-    """A bed of width ``w``: frame, mattress, cover, headboard and pillows."""
-    d = rng.uniform(1.95, 2.1)
+def bed(p: Placement, rng, pal: Palette, w: float, d: float) -> float:
+    """A bed of width ``w`` and length ``d``: frame, mattress, cover, headboard, pillows."""
     frame = pick(rng, pal.wood)
     cover = pick(rng, pal.fabric)
     _legs(p, w, d, 0.1, 0.03, frame)
@@ -154,17 +152,20 @@ def bed(p: Placement, rng, pal: Palette, w: float) -> float:
     return 0.55
 
 
-def potted_plant(p: Placement, rng, pal: Palette) -> float:
-    """A potted plant: pot, stem and two or three foliage layers."""
+def potted_plant(p: Placement, rng, pal: Palette, size: float = 0.6) -> float:
+    """A potted plant: pot, stem and two or three foliage layers, all inside a ``size``
+    x ``size`` footprint (the foliage is clipped to it, so a plant by a wall stays out
+    of the wall)."""
     r = rng.uniform(0.12, 0.2)
+    widest = size / 2 - 0.01
     pot_h = rng.uniform(0.25, 0.4)
     p.cylinder(0, 0, r, 0.0, pot_h, pick(rng, pal.terracotta))
     p.cylinder(0, 0, 0.025, pot_h, pot_h + 0.15, pick(rng, pal.wood))
     z = pot_h + 0.12
     for _ in range(int(rng.integers(2, 4))):
         h = rng.uniform(0.2, 0.4)
-        p.cylinder(0, 0, rng.uniform(r + 0.05, r + 0.22), z, z + h, pick(rng, pal.green, 0.1),
-                   pal.fabric_texture, 0.1)
+        p.cylinder(0, 0, min(rng.uniform(r + 0.05, r + 0.22), widest), z, z + h,
+                   pick(rng, pal.green, 0.1), pal.fabric_texture, 0.1)
         z += h
     return z
 
@@ -289,10 +290,11 @@ def bottle(p: Placement, rng, pal: Palette, base_z: float) -> float:
 # --- furniture outside the 15 categories (semantic OTHER) ----------------------------
 
 def cabinet(p: Placement, rng, pal: Palette, w: float, d: float, h: float) -> float:
-    """A closed cabinet (tv stand, nightstand, counter, sideboard, wardrobe)."""
+    """A closed cabinet (tv stand, nightstand, counter, sideboard, wardrobe) whose top
+    overhangs its body by 1 cm and fills the ``w`` x ``d`` footprint."""
     color = pick(rng, pal.wood + pal.white)
-    p.box(0, 0, w / 2, d / 2, 0.0, h - 0.03, color, PLANKS, 0.4)
-    p.box(0, 0, w / 2 + 0.01, d / 2 + 0.01, h - 0.03, h, pick(rng, pal.wood))
+    p.box(0, 0, w / 2 - 0.01, d / 2 - 0.01, 0.0, h - 0.03, color, PLANKS, 0.4)
+    p.box(0, 0, w / 2, d / 2, h - 0.03, h, pick(rng, pal.wood))
     return h
 
 
@@ -313,13 +315,3 @@ def bathtub(p: Placement, rng, pal: Palette) -> float:
     """A bathtub block."""
     p.box(0, 0, 0.8, 0.36, 0.0, 0.55, pick(rng, pal.white, 0.02))
     return 0.55
-
-
-TEMPLATE: dict[int, Callable] = {
-    category_id("chair"): chair,
-    category_id("potted plant"): potted_plant,
-    category_id("toilet"): toilet,
-    category_id("oven"): oven,
-    category_id("refrigerator"): refrigerator,
-}
-"""Templates that need nothing but a placement, a generator and a palette."""

@@ -32,7 +32,7 @@ STOREY_PITCH = 3.0  # floor-to-floor height of two-storey houses
 STEPS = 16
 STEP_RUN = 0.28
 STAIR_WIDTH = 1.0
-GENERATOR_VERSION = 1
+GENERATOR_VERSION = 2
 
 
 def scene_id(seed: int, storeys: int = 1, appearance: str = "A") -> str:
@@ -44,14 +44,21 @@ def parse_scene_id(sid: str) -> tuple[int, int, str]:
     """Return (seed, storeys, appearance) of a scene id made by :func:`scene_id`."""
     try:
         version, seed, floors, appearance = sid.split("-")
-        if version != f"tn{GENERATOR_VERSION}" or seed[0] != "s" or floors[0] != "f":
+        if not version.startswith("tn") or seed[0] != "s" or floors[0] != "f":
             raise ValueError
-        return int(seed[1:]), int(floors[1:]), appearance
+        parsed = int(seed[1:]), int(floors[1:]), appearance
+        made_by = int(version[2:])
     except (ValueError, IndexError):
         raise ValueError(
             f"scene_id={sid!r} is not a torchnav scene id (expected 'tn{GENERATOR_VERSION}-"
             "s<seed>-f<1|2>-<appearance>')"
         ) from None
+    if made_by != GENERATOR_VERSION:
+        raise ValueError(
+            f"scene_id={sid!r} names a house of generator version {made_by}; this torchnav "
+            f"generates version {GENERATOR_VERSION}: regenerate the episodes with "
+            "recipes/make_splits.py")
+    return parsed
 
 
 def house_from_scene_id(sid: str) -> House:
@@ -250,9 +257,10 @@ class _Furnisher:
 
     def bedroom(self) -> None:
         w = float(self.rng.choice([0.95, 1.4, 1.6, 1.8]))
-        spot = self.against_wall(w, 2.05, clear=0.6)
+        d = float(self.rng.uniform(1.95, 2.1))
+        spot = self.against_wall(w, d, clear=0.6)
         if spot:
-            self.build(category_id("bed"), *spot, fu.bed, w)
+            self.build(category_id("bed"), *spot, fu.bed, w, d)
             for _ in range(int(self.rng.integers(1, 3))):
                 self.cabinet(0.45, 0.4, 0.55, clear=0.3, small=1,
                              kinds=("clock", "book", "cup", "bottle", "vase"))

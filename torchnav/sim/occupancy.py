@@ -7,6 +7,10 @@ a *cliff* is a height jump above ``max_climb`` to a 4-neighbour. *Navigable* cel
 the agent's radius from every occupied, cliff or floorless cell. Stair cells carry the
 same height on both storeys, which is how the two storeys connect.
 
+A blocked cell counts as its whole 5 cm square (an obstacle's footprint covers every
+cell it overlaps), so a navigable cell's centre keeps at least the agent's radius from
+every obstacle; the grid errs on the safe side by less than a cell.
+
 >>> from torchnav.sim.house import generate_house
 >>> g = nav_grid(generate_house(3))
 >>> g.navigable.shape[0], round(g.navigable_area(), 0) > 40
@@ -31,7 +35,8 @@ class AgentBody:
     """The agent's collision cylinder (Habitat ObjectNav / Gibson defaults).
 
     Args:
-        radius: the cylinder's radius, metres; navigable cells keep it from obstacles.
+        radius: the cylinder's radius, metres; a navigable cell's centre is at least
+            this far from every obstacle.
         height: the cylinder's height, metres (top of the body band).
         max_climb: largest step the agent walks up or down, metres (bottom of the body
             band; larger jumps between cells are cliffs).
@@ -63,7 +68,8 @@ class NavGrid:
         occupied: (S, Gy, Gx) bool, a solid overlaps the agent's body band.
         eye_blocked: (S, Gy, Gx) bool, a solid crosses eye height (blocks line of sight).
         structure: (S, Gy, Gx) bool, walls, railings and stair sides in the body band.
-        navigable: (S, Gy, Gx) bool, cells the agent's centre may occupy.
+        navigable: (S, Gy, Gx) bool, cells the agent's centre may occupy (at least the
+            body's radius from every occupied, cliff or floorless cell's square).
         instance_cells: instance id -> flat (Gy * Gx) indices of its footprint cells.
 
     Examples:
@@ -131,6 +137,19 @@ def footprint_cells(prims: Primitives, k: int, origin, res: float, shape) -> tup
     return rows, cols, (dy[:, None] ** 2 + dx[None, :] ** 2) < hx**2
 
 
+def _clearance_kernel(radius: float, res: float) -> np.ndarray:
+    """Return the (2k+1, 2k+1) bool offsets whose cell square comes closer than
+    ``radius`` to a cell's centre: a cell is navigable when none of them is blocked, so
+    its centre keeps at least ``radius`` from every blocked cell's whole square.
+
+    >>> _clearance_kernel(0.18, 0.05)[4].astype(int).tolist()  # the middle row
+    [1, 1, 1, 1, 1, 1, 1, 1, 1]
+    """
+    k = int(np.ceil(radius / res + 0.5)) - 1
+    d = np.maximum(np.abs(np.arange(-k, k + 1)) - 0.5, 0.0) * res
+    return np.hypot(d[:, None], d[None, :]) < radius
+
+
 def nav_grid(house: House, body: AgentBody = AgentBody(), res: float = RESOLUTION) -> NavGrid:
     """Return the grids of ``house`` for an agent ``body`` at ``res`` metres per cell."""
     prims = house.primitives
@@ -173,9 +192,10 @@ def nav_grid(house: House, body: AgentBody = AgentBody(), res: float = RESOLUTIO
                padded[:, 1:-1, 2:]):
         with np.errstate(invalid="ignore"):
             blocked |= ~(np.abs(nb - centre) <= body.max_climb)
+    reach = _clearance_kernel(body.radius, res)
     navigable = np.zeros_like(blocked)
     for s in range(n_storeys):
-        navigable[s] = ndimage.distance_transform_edt(~blocked[s]) * res > body.radius
+        navigable[s] = ~ndimage.binary_dilation(blocked[s], reach)
     return NavGrid(
         origin=origin,
         resolution=res,
