@@ -76,3 +76,27 @@ def test_an_episode_file_evaluates_and_a_bad_one_is_refused_by_name(tmp_path, st
     with pytest.raises(ValueError, match="no such episode file"):
         evaluate(compose_config("evaluate", [f"eval.split={tmp_path / 'none.json.gz'}",
                                              f"out_dir={tmp_path}/n"]), store)
+
+
+def test_success_rule_and_spl_distance_are_options(tmp_path, store):
+    """eval.success_rule=semexp_circle measures each start against SemExp's plain 1 m
+    disk (never farther than the geodesic region), eval.spl_distance=object adds 1 m to
+    SPL's reference; the run goes to its own folder, and a scene cache of another rule is
+    refused by name."""
+    base = evaluate(_cfg(tmp_path / "g", "eval.num_episodes=2"), store)
+    cfg = compose_config("evaluate", ["progress=false", "threads=2", "eval.num_envs=2",
+                                      "eval.max_steps=20", "eval.macro_steps=5",
+                                      "eval.num_episodes=2", "eval.success_rule=semexp_circle",
+                                      "eval.spl_distance=object"])
+    assert cfg.out_dir.endswith("val_mini-frontier-gt-m240-all-semexp_circle-spl_object")
+    cfg.out_dir = str(tmp_path / "c")
+    alt = evaluate(cfg)
+    for a, b in zip(base.records, alt.records, strict=True):
+        assert a["episode_id"] == b["episode_id"]
+        assert 1.5 <= b["geodesic_distance"] <= a["geodesic_distance"]
+        ref = b["geodesic_distance"] + 1.0
+        assert b["spl"] == pytest.approx(b["success"] * ref / max(b["path_length"], ref))
+    assert any(b["geodesic_distance"] < a["geodesic_distance"]
+               for a, b in zip(base.records, alt.records, strict=True))
+    with pytest.raises(ValueError, match="eval.success_rule='habitat'"):
+        evaluate(_cfg(tmp_path / "h", "eval.success_rule=habitat"), store)

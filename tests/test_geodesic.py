@@ -46,7 +46,38 @@ def test_climb_limit_cuts_edges():
     assert np.isfinite(d[:, :10]).all() and np.isinf(d[:, 10:]).all()
 
 
-def test_success_region_semexp_rule(store):
+def _walled_room():
+    """A 6 x 4 m room split at x = 3 m by a 10 cm wall with a door at y > 3.2 m, and a
+    0.4 m box chair (instance 1) just east of the wall at (3.4, 1.0)."""
+    from torchnav.sim.scene import House, ObjectInstance, PrimitiveList
+    b = PrimitiveList()
+    b.box((3.0, 2.0), (3.0, 2.0), (-0.1, 0.0), (0.5, 0.5, 0.5), walkable=True, storeys=1)
+    b.box((3.0, 1.6), (0.05, 1.6), (0.0, 2.5), (0.9, 0.9, 0.9))  # wall, y in [0, 3.2]
+    chair = category_id("chair")
+    b.box((3.4, 1.0), (0.2, 0.2), (0.0, 0.9), (0.2, 0.2, 0.8), semantic=chair, instance=1)
+    obj = ObjectInstance(1, chair, 0, 0, (3.2, 0.8, 3.6, 1.2, 0.0, 0.9))
+    return House("tn2-s999999-f1-A", 999_999, b.build(), ((0.0, 2.5),), (), (obj,), (), (),
+                 (0.0, 0.0, 6.0, 4.0)), chair
+
+
+@pytest.mark.parametrize("rule, behind_wall, beside", [
+    ("geodesic", False, True), ("semexp_circle", True, True), ("habitat", False, True)])
+def test_each_success_rule_with_a_wall_between_agent_and_object(rule, behind_wall, beside):
+    """0.6 m west of the chair but behind the wall: only SemExp's plain circle counts a
+    stop there (the way around the wall is 3 m); 0.6 m north of it, all three do."""
+    from torchnav.sim.occupancy import nav_grid
+    house, chair = _walled_room()
+    grid = nav_grid(house)
+    region = success_region(house, grid, chair, 0, rule=rule)[0]
+    cell = {k: grid.cell_of(x, y) for k, (x, y) in
+            {"behind": (2.62, 1.02), "beside": (3.42, 1.82), "far": (5.52, 3.52)}.items()}
+    assert all(grid.navigable[0][c] for c in cell.values())
+    assert region[cell["behind"]] == behind_wall
+    assert region[cell["beside"]] == beside
+    assert not region[cell["far"]]  # 2.7 m away under every rule
+
+
+def test_success_region_geodesic_rule(store):
     sid = scene_id(3, 1)
     data = store.scene(sid)
     toilet = category_id("toilet")
@@ -66,16 +97,16 @@ def test_success_region_semexp_rule(store):
 def test_habitat_rule_is_view_point_based(store):
     sid = scene_id(3, 1)
     data = store.scene(sid)
-    bed = category_id("bed")
-    semexp = success_region(data.house, data.grid, bed, 0)
-    habitat = success_region(data.house, data.grid, bed, 0, rule="habitat")
-    assert habitat.any() and not np.array_equal(semexp, habitat)
+    couch = category_id("couch")
+    geodesic = success_region(data.house, data.grid, couch, 0)
+    habitat = success_region(data.house, data.grid, couch, 0, rule="habitat")
+    assert habitat.any() and not np.array_equal(geodesic, habitat)
     with pytest.raises(ValueError, match="success_rule"):
-        success_region(data.house, data.grid, bed, 0, rule="gibson")
+        success_region(data.house, data.grid, couch, 0, rule="gibson")
 
 
 def test_field_spans_both_storeys(store):
-    sid = scene_id(5, 2)
+    sid = scene_id(4, 2)
     field = store.goal_field(sid, goal=4, storey=1)  # toilet upstairs
     grid = store.scene(sid).grid
     assert np.isfinite(field[0][grid.navigable[0]]).mean() > 0.95

@@ -413,3 +413,22 @@ def test_docstring_examples() -> None:
     result = doctest.testmod(metrics, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.attempted > 0
     assert result.failed == 0
+
+
+def test_spl_distance_object_adds_the_success_distance_to_the_reference():
+    """D = 2 m to the region, a 3 m path, success: SPL 2/3 with the region distance;
+    SemExp's start-to-object distance (2 + 1 m) gives min(1, 3/3) = 1. The dynamic limit
+    stays at floor(5 * (2 / 0.25 + 12)) = 100 either way."""
+    trace = EpisodeTrace.from_sequences([[2.0, 1.0, 0.0, 0.0]], [[0.0, 1.5, 3.0, 3.0]],
+                                        success=[True])
+    region = episode_metrics(trace)
+    obj = episode_metrics(trace, spl_extra=metrics.spl_extra("object"))
+    assert region["spl"].item() == pytest.approx(2 / 3)
+    assert obj["spl"].item() == pytest.approx(1.0)
+    assert region["dynamic_limit"].item() == obj["dynamic_limit"].item() == 100
+    long = EpisodeTrace.from_sequences([[2.0, 0.0, 0.0]], [[0.0, 6.0, 6.0]], success=[True])
+    assert episode_metrics(long, spl_extra=1.0)["spl"].item() == pytest.approx(3 / 6)
+    with pytest.raises(ValueError, match="spl_distance='crow'.*allowed"):
+        metrics.spl_extra("crow")
+    with pytest.raises(ValueError, match="spl_extra"):
+        episode_metrics(trace, spl_extra=float("nan"))

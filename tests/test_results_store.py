@@ -21,3 +21,19 @@ def test_a_damaged_line_is_skipped_and_named_and_the_records_after_it_stay(tmp_p
     store.append({"episode_index": 1, "success": 0.0})
     with pytest.warns(UserWarning, match="not episode records"):
         assert ResultsStore(tmp_path, {"run": 1}).done == {0, 1, 2, 3, 4}
+
+
+def test_results_of_another_benchmark_version_are_refused(tmp_path):
+    """A folder written before the benchmark was versioned (version 1 houses) or by
+    another version is refused by name, and its records stay untouched."""
+    old = ResultsStore(tmp_path, {"policy": "frontier"})
+    old.append({"episode_index": 0, "success": 1.0})
+    before = (tmp_path / "episodes.jsonl").read_text()
+    with pytest.raises(ValueError, match="benchmark version 1; this torchnav runs benchmark "
+                                         "version 2"):
+        ResultsStore(tmp_path, {"policy": "frontier", "benchmark_version": 2})
+    assert (tmp_path / "episodes.jsonl").read_text() == before
+    ResultsStore(tmp_path / "v2", {"policy": "frontier", "benchmark_version": 2})
+    with pytest.raises(ValueError, match="benchmark version 2; this torchnav runs benchmark "
+                                         "version 3"):
+        ResultsStore(tmp_path / "v2", {"policy": "frontier", "benchmark_version": 3})

@@ -34,12 +34,14 @@ from omegaconf import DictConfig, OmegaConf
 
 from torchnav.chains import goal_policy, navigation_env, navigation_options, policy_env
 from torchnav.env_layers import transforms_of
+from torchnav.eval.metrics import spl_extra
 from torchnav.eval.results_store import ResultsStore
 from torchnav.eval.runner import iter_episodes, objectnav_env
 from torchnav.eval.summary import write_summary
 from torchnav.policy.actor_critic import ActorCritic
 from torchnav.policy.checkpoint import load_actor_critic
 from torchnav.recipe_config import check_config
+from torchnav.sim.house import GENERATOR_VERSION
 from torchnav.sim.scene_store import SceneStore
 from torchnav.viz.episode_video import EpisodeVideo
 
@@ -68,7 +70,7 @@ class EvaluationResult:
         >>> from torchnav.eval.summary import write_summary
         >>> store = ResultsStore(tempfile.mkdtemp(), {"policy": "by hand"})
         >>> for i, end in enumerate([0.0, 0.25]):  # reached, stopped 0.25 m short
-        ...     store.append(EpisodeRecord(i, str(i), "tn1-s000003-f1-A", "chair", 0.5, end == 0,
+        ...     store.append(EpisodeRecord(i, str(i), "tn2-s000003-f1-A", "chair", 0.5, end == 0,
         ...                                torch.tensor([0.5, 0.25, end]),
         ...                                torch.tensor([0.0, 0.25, 0.5]), stopped=True).as_row())
         >>> summary, failures, table = write_summary(store, "by hand")
@@ -107,13 +109,20 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> EvaluationResu
         store: a scene cache shared between runs of one process.
     """
     check_config(cfg, "evaluate")
+    e = cfg.eval
+    extra = spl_extra(e.spl_distance)
+    if store is None:
+        store = SceneStore(success_rule=e.success_rule)
+    elif store.success_rule != e.success_rule:
+        raise ValueError(f"eval.success_rule={e.success_rule!r}, but the scene cache passed "
+                         f"uses {store.success_rule!r}")
     torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)
-    e = cfg.eval
     run_cfg = OmegaConf.to_container(cfg, resolve=True)
     for k in VOLATILE:
         run_cfg.pop(k)
     run_cfg["eval"].pop("num_episodes")  # a run may be extended
+    run_cfg["benchmark_version"] = GENERATOR_VERSION
     results = ResultsStore(Path(cfg.out_dir), run_cfg)
     options = navigation_options(cfg, e.split, e.num_envs, e.macro_steps, e.max_steps,
                                  replan=e.replan, compile=e.compile, video=e.video)
@@ -135,7 +144,7 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> EvaluationResu
     t0, steps = time.perf_counter(), 0
     if todo:
         for rec in iter_episodes(env, policy, todo, progress=cfg.progress):
-            results.append(rec.as_row())
+            results.append(rec.as_row(extra))
             steps += rec.num_steps
     wall = time.perf_counter() - t0
     name = f"{cfg.policy.name} / {cfg.detector.name} / {cfg.mapping.name} / {cfg.enhance.name}"

@@ -32,16 +32,19 @@ from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig, OmegaConf
 
 from torchnav.chains import POLICIES
+from torchnav.eval.metrics import SPL_DISTANCES
 from torchnav.nav.local_planner import REPLAN
 from torchnav.perception.detect import BACKENDS
 from torchnav.policy.actor_critic import ACTIONS, GOAL_DISTRIBUTIONS, OBSERVATIONS
 from torchnav.policy.backbones import NETWORKS
 from torchnav.rewards import REWARD_TYPES
 from torchnav.sim.episodes import SPLITS, is_split_file, split_name
+from torchnav.sim.geodesic import SUCCESS_RULES
 
 CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 RECIPES = ("evaluate", "train_ppo")
 LOGGERS = ("csv", "tensorboard")
+HELD_OUT = ("test",)  # splits that training never sees (it may not even report on them)
 
 
 
@@ -59,6 +62,21 @@ OmegaConf.register_new_resolver("torchnav_conf", lambda sub="": str(CONF_DIR / s
                                 replace=True)
 OmegaConf.register_new_resolver("torchnav_groups", config_groups, replace=True)
 OmegaConf.register_new_resolver("torchnav_split_name", split_name, replace=True)
+
+
+def rules_suffix(success_rule: str, spl_distance: str) -> str:
+    """Return the output-folder suffix of non-default success and SPL rules ("" for the
+    defaults), so runs under other rules do not collide with the default's folder.
+
+    >>> rules_suffix("geodesic", "region"), rules_suffix("habitat", "object")
+    ('', '-habitat-spl_object')
+    """
+    rule = "" if success_rule == SUCCESS_RULES[0] else f"-{success_rule}"
+    spl = "" if spl_distance == SPL_DISTANCES[0] else f"-spl_{spl_distance}"
+    return rule + spl
+
+
+OmegaConf.register_new_resolver("torchnav_rules", rules_suffix, replace=True)
 
 
 def compose_config(recipe: str, overrides: Sequence[str] = (),
@@ -133,6 +151,8 @@ def check_config(cfg: DictConfig, recipe: str) -> None:
         for k in ("num_envs", "macro_steps", "max_steps"):
             _int(f"eval.{k}", e[k])
         _choice("eval.replan", e.replan, REPLAN)
+        _choice("eval.success_rule", e.success_rule, SUCCESS_RULES)
+        _choice("eval.spl_distance", e.spl_distance, SPL_DISTANCES)
         _flag("eval.compile", e.compile)
         _flag("eval.video", e.video)
     elif recipe == "train_ppo":
@@ -144,8 +164,9 @@ def check_config(cfg: DictConfig, recipe: str) -> None:
         _choice("reward.kind", cfg.reward.kind, REWARD_TYPES)
         _choice("logger", cfg.logger, LOGGERS)
         t = cfg.train
-        _choice("train.split", t.split, SPLITS)
-        _choice("train.eval_split", t.eval_split, SPLITS)
+        development = [s for s in SPLITS if s not in HELD_OUT]
+        _choice("train.split", t.split, development)
+        _choice("train.eval_split", t.eval_split, development)
         for k in ("num_envs", "workers", "horizon", "macro_steps", "max_steps",
                   "total_frames", "eval_episodes", "eval_num_envs", "checkpoint_every"):
             _int(f"train.{k}", t[k])

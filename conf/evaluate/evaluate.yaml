@@ -11,7 +11,7 @@ defaults:
   - override hydra/job_logging: stdout  # no evaluate.log in the working directory
 
 seed: 0
-out_dir: outputs/eval/${torchnav_split_name:${eval.split}}-${policy.name}-${detector.name}-${mapping.name}-${enhance.name}
+out_dir: outputs/eval/${torchnav_split_name:${eval.split}}-${policy.name}-${detector.name}-${mapping.name}-${enhance.name}${torchnav_rules:${eval.success_rule},${eval.spl_distance}}
 progress: true
 threads: 2  # torch CPU threads; use 1 when other jobs share the cores
 experiment: null  # not an evaluation option: set only to be told where it belongs

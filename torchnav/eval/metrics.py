@@ -342,7 +342,26 @@ def dynamic_step_limit(
     return bound.to(torch.int64)
 
 
-def _cut_at(trace: EpisodeTrace, limit: torch.Tensor) -> dict[str, torch.Tensor]:
+SPL_DISTANCES = ("region", "object")
+
+
+def spl_extra(spl_distance: str, success_distance: float = 1.0) -> float:
+    """Return the metres SPL's reference length adds to the start-to-region distance:
+    0 for ``"region"`` (torchnav's default: the shortest path to where stopping
+    succeeds), ``success_distance`` for ``"object"`` (SemExp's code: the start-to-object
+    distance, taken as the region distance plus the success distance).
+
+    >>> spl_extra("region"), spl_extra("object")
+    (0.0, 1.0)
+    """
+    if spl_distance not in SPL_DISTANCES:
+        raise ValueError(f"spl_distance={spl_distance!r} is unknown; allowed: "
+                         f"{list(SPL_DISTANCES)}")
+    return float(success_distance) if spl_distance == "object" else 0.0
+
+
+def _cut_at(trace: EpisodeTrace, limit: torch.Tensor,
+            extra: float = 0.0) -> dict[str, torch.Tensor]:
     """Success, SPL and DTS with each episode cut after ``limit`` (E,) steps."""
     over = trace.num_steps > limit
     # When over, limit < num_steps <= T, so both choices index inside the padded trace.
@@ -350,7 +369,8 @@ def _cut_at(trace: EpisodeTrace, limit: torch.Tensor) -> dict[str, torch.Tensor]
     dist = trace.distance.gather(1, last).squeeze(1)
     path = trace.path_length.gather(1, last).squeeze(1)
     success = trace.success & ~over
-    return {"success": success, "spl": spl(success, trace.geodesic_start, path), "dts": dist}
+    return {"success": success, "spl": spl(success, trace.geodesic_start + extra, path),
+            "dts": dist}
 
 
 def spl(success: torch.Tensor, shortest: torch.Tensor, path: torch.Tensor) -> torch.Tensor:
@@ -375,6 +395,7 @@ def episode_metrics(
     forward_step: float = 0.25,
     turn_angle_deg: float = 30.0,
     max_steps: int = 500,
+    spl_extra: float = 0.0,
 ) -> dict[str, torch.Tensor]:
     """Per-episode fixed- and dynamic-limit metrics, each an ``(E,)`` tensor.
 
@@ -383,7 +404,8 @@ def episode_metrics(
     dynamic limit) and ``dynamic_limit`` (int64, see :func:`dynamic_step_limit`).
 
     SPL is ``S * l / max(p, l)`` with ``p`` the path length at the last counted step and
-    ``l = geodesic_start``. DTS is the distance after the last counted step. An episode
+    ``l = geodesic_start + spl_extra`` (see :func:`spl_extra`; the dynamic limit always
+    uses ``geodesic_start``). DTS is the distance after the last counted step. An episode
     longer than its limit is a failure (SPL 0) whose DTS is the distance after the limit.
 
     Example:
@@ -402,8 +424,11 @@ def episode_metrics(
     max_steps = _check_max_steps(max_steps)
     limit = dynamic_step_limit(trace.geodesic_start, alpha, forward_step, turn_angle_deg, max_steps)
     limit = limit.to(trace.num_steps.device)
-    fixed = _cut_at(trace, torch.full_like(trace.num_steps, max_steps))
-    dynamic = _cut_at(trace, limit)
+    if not (isinstance(spl_extra, (int, float)) and math.isfinite(spl_extra)
+            and spl_extra >= 0):
+        raise ValueError(f"spl_extra={spl_extra!r} must be a finite number >= 0")
+    fixed = _cut_at(trace, torch.full_like(trace.num_steps, max_steps), spl_extra)
+    dynamic = _cut_at(trace, limit, spl_extra)
     out = dict(fixed)
     out.update({f"d_{k}": v for k, v in dynamic.items()})
     out["dynamic_limit"] = limit

@@ -3,7 +3,9 @@
 A run directory holds ``config.json`` (the run's configuration) and ``episodes.jsonl``.
 Each finished episode is appended as one line and flushed to disk, so a killed run
 loses at most the episodes in flight; a torn last line is dropped on reopening.
-Reopening with another configuration is refused, naming the fields that differ.
+Reopening with another configuration is refused, naming the fields that differ; a
+config's ``benchmark_version`` (the houses' generator version) gets its own message, so
+results on other houses are never mixed in.
 """
 
 from __future__ import annotations
@@ -84,6 +86,13 @@ class ResultsStore:
         cfg_path = self.dir / "config.json"
         if cfg_path.exists():
             stored = json.loads(cfg_path.read_text())
+            version = config.get("benchmark_version")
+            if version is not None and stored.get("benchmark_version") != version:
+                raise ValueError(
+                    f"resume: {self.dir} holds results of benchmark version "
+                    f"{stored.get('benchmark_version', 1)}; this torchnav runs benchmark "
+                    f"version {version} (other houses and episodes), so they cannot be "
+                    "mixed: use another out_dir or remove it")
             diff = config_diff(stored, config)
             if diff:
                 raise ValueError(f"resume: {self.dir} holds a run with another config ("

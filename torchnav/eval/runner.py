@@ -52,7 +52,7 @@ class EpisodeRecord:
 
     Examples:
         >>> import torch
-        >>> rec = EpisodeRecord(3, "12", "tn1-s000003-f1-A", "chair", 0.75, True,
+        >>> rec = EpisodeRecord(3, "12", "tn2-s000003-f1-A", "chair", 0.75, True,
         ...                     distance=torch.tensor([0.75, 0.5, 0.25, 0.0]),
         ...                     path_length=torch.tensor([0.0, 0.25, 0.5, 0.75]), stopped=True)
         >>> rec.num_steps, rec.failure
@@ -60,7 +60,7 @@ class EpisodeRecord:
         >>> row = rec.as_row()
         >>> row["steps"], row["spl"], row["dts"]
         (3, 1.0, 0.0)
-        >>> EpisodeRecord(3, "12", "tn1-s000003-f1-A", "chair", 0.75, False,
+        >>> EpisodeRecord(3, "12", "tn2-s000003-f1-A", "chair", 0.75, False,
         ...               distance=torch.tensor([0.75, 0.5]), path_length=torch.tensor([0.0, 0.25]),
         ...               stopped=True).failure  # stopped outside the success region
         'wrong_object'
@@ -88,10 +88,12 @@ class EpisodeRecord:
         return failure_mode(self.success, self.stopped, self.wrong_floor, self.goal_seen,
                             self.path_length)
 
-    def as_row(self) -> dict:
+    def as_row(self, spl_extra: float = 0.0) -> dict:
         """Return the JSON record of the episode: ids, category, distance, steps, path
-        length, failure mode and its metrics (SR, SPL, DTS and the D- variants)."""
-        per = episode_metrics(traces([self]))
+        length, failure mode and its metrics (SR, SPL, DTS and the D- variants; SPL's
+        reference length is ``geodesic_distance + spl_extra``, see
+        :func:`~torchnav.eval.metrics.spl_extra`)."""
+        per = episode_metrics(traces([self]), spl_extra=spl_extra)
         row = {"episode_index": self.episode_index, "episode_id": self.episode_id,
                "scene_id": self.scene_id, "category": self.object_category,
                "geodesic_distance": self.geodesic_distance, "steps": self.num_steps,

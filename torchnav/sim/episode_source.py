@@ -2,10 +2,14 @@
 
 SemExp's training rule: a random house of the split, a storey, a goal category present
 on it, and a start on that storey's navigable floor at least 1.5 m (geodesic) from the
-success region.
+success region. The frozen splits hold starts 1.5 m clear of the region under every
+success rule (:data:`~torchnav.sim.geodesic.SUCCESS_RULES`), so each rule can be run on
+them; an episode's ``geodesic_distance`` is measured under the rule it is run with.
 """
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 
@@ -19,7 +23,8 @@ GOAL_WEIGHTS = (0.30, 0.15, 0.15, 0.15, 0.15, 0.10)
 
 def sample_episode(store: SceneStore, scene_id: str, rng: np.random.Generator,
                    episode_id: str, min_distance: float = 1.5, max_distance: float = np.inf,
-                   goal_weights=GOAL_WEIGHTS, storey: int | None = None) -> Episode | None:
+                   goal_weights=GOAL_WEIGHTS, storey: int | None = None,
+                   rules: tuple[str, ...] = ()) -> Episode | None:
     """Return a random valid episode in a scene, or None if the scene has none.
 
     Args:
@@ -32,6 +37,8 @@ def sample_episode(store: SceneStore, scene_id: str, rng: np.random.Generator,
         goal_weights: weight of each goal category (renormalised over the categories
             present on the storey).
         storey: the storey to sample on; None tries the storeys in random order.
+        rules: success rules whose regions the start must also keep ``min_distance``
+            from (beside the store's own rule, under which the distance is recorded).
     """
     data = store.scene(scene_id)
     grid, house = data.grid, data.house
@@ -49,6 +56,8 @@ def sample_episode(store: SceneStore, scene_id: str, rng: np.random.Generator,
             floor_z = house.storeys[s][0]
             ok = grid.navigable[s] & np.isfinite(field) & (field >= min_distance) & (
                 field <= max_distance) & (np.abs(grid.height[s] - floor_z) < 1e-3)
+            for rule in rules:
+                ok &= store.goal_field(scene_id, g, s, rule)[s] >= min_distance
             jj, ii = np.nonzero(ok)
             if jj.size == 0:
                 continue
@@ -62,10 +71,24 @@ def sample_episode(store: SceneStore, scene_id: str, rng: np.random.Generator,
     return None
 
 
+def start_distance(store: SceneStore, ep: Episode) -> float:
+    """Return the geodesic metres from ``ep``'s start cell to its success region under
+    the store's success rule (inf where there is no path).
+
+    >>> src = EpisodeSource("val_mini")
+    >>> ep = src.episodes[0]
+    >>> start_distance(src.store, ep) == ep.geodesic_distance
+    True
+    """
+    row, col = store.scene(ep.scene_id).grid.cell_of(*ep.start_position[:2])
+    return float(store.goal_field(ep.scene_id, ep.goal, ep.floor_id)[ep.floor_id, row, col])
+
+
 def episode_problem(store: SceneStore, ep: Episode) -> str | None:
     """Return why episode ``ep`` cannot be run in its scene, or None if it can: a storey
     the house lacks, a goal category absent from that storey, a start off its navigable
-    floor, or no path from the start to the success region.
+    floor, no path from the start to the success region, or a start inside the region
+    (under the store's success rule).
 
     >>> src = EpisodeSource("val_mini")
     >>> ep = src.episodes[0]
@@ -89,9 +112,12 @@ def episode_problem(store: SceneStore, ep: Episode) -> str | None:
             and abs(float(grid.height[ep.floor_id, row, col]) - z) <= 0.05):
         return (f"start_position={ep.start_position} is not on navigable floor of "
                 f"floor_id={ep.floor_id}")
-    if not np.isfinite(store.goal_field(ep.scene_id, ep.goal, ep.floor_id)[ep.floor_id,
-                                                                           row, col]):
+    distance = start_distance(store, ep)
+    if not np.isfinite(distance):
         return f"no path from start_position={ep.start_position} to a {ep.object_category}"
+    if distance == 0:
+        return (f"start_position={ep.start_position} is inside the success region of the "
+                f"{ep.object_category} (success_rule={store.success_rule!r})")
     return None
 
 
@@ -107,8 +133,9 @@ class EpisodeSource:
             ``"multifloor_val"``) or the path of an episode file (``*.json.gz``, whose
             episodes are all checked with :func:`episode_problem` first); with
             ``episodes`` given, only a name for them.
-        store: scene cache used for sampling; default: a fresh :class:`SceneStore`. Its
-            success rule must match the split's.
+        store: scene cache used for sampling; default: a fresh :class:`SceneStore`.
+            Where its success rule is not the split's, every episode's
+            ``geodesic_distance`` is measured anew under the store's rule.
         seed: seed of the sampling generator (see :meth:`seed`).
         sample: True to sample episodes, False to hand out the split's in order;
             default: True only for ``split="train"``.
@@ -128,12 +155,11 @@ class EpisodeSource:
                  num_scenes: int | None = None):
         self.store = store or SceneStore()
         loaded = load_split(split) if episodes is None else None
-        if loaded and loaded.success_rule != self.store.success_rule:
-            raise ValueError(f"split={split!r} was made with success_rule="
-                             f"{loaded.success_rule!r}; the store uses "
-                             f"{self.store.success_rule!r}")
         self.split = split
         self.episodes = tuple(episodes) if episodes is not None else loaded.episodes
+        if loaded and loaded.success_rule != self.store.success_rule:
+            self.episodes = tuple(dataclasses.replace(
+                e, geodesic_distance=start_distance(self.store, e)) for e in self.episodes)
         self.scenes = sorted(loaded.scenes) if loaded else sorted({e.scene_id for e in
                                                                     self.episodes})
         self.sample = (split == "train") if sample is None else sample

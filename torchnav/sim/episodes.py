@@ -16,8 +16,9 @@ from importlib import resources
 from pathlib import Path
 
 from torchnav.categories import CATEGORIES, GOAL_CATEGORIES, goal_index
+from torchnav.sim.geodesic import SUCCESS_RULES
 
-SPLITS = ("train", "val", "val_mini", "multifloor_val")
+SPLITS = ("train", "val", "val_mini", "multifloor_val", "test")
 FORMAT_VERSION = 1
 
 
@@ -56,7 +57,7 @@ class Episode:
         geodesic_distance: geodesic metres from the start to the success region.
 
     Examples:
-        >>> ep = Episode("0", "tn1-s000003-f1-A", (1.0, 2.0, 0.0), 0.5, "chair", 0, 3.2)
+        >>> ep = Episode("0", "tn2-s000003-f1-A", (1.0, 2.0, 0.0), 0.5, "chair", 0, 3.2)
         >>> back = Episode.from_habitat(ep.to_habitat())
         >>> round(back.start_yaw, 6), back.start_position
         (0.5, (1.0, 2.0, 0.0))
@@ -135,13 +136,13 @@ class SplitFile:
         name: the split's name (``torchnav.split`` in the file, else the file's stem).
         episodes: the split's episodes, in file order.
         scenes: scene id -> primitives fingerprint ("" where the file names none).
-        success_rule: the success rule the episodes were made with (``"semexp"`` or
-            ``"habitat"``).
+        success_rule: the success rule the episodes' ``geodesic_distance`` is measured
+            under (one of :data:`~torchnav.sim.geodesic.SUCCESS_RULES`).
 
     Examples:
         >>> split = load_split("val_mini")
         >>> split.name, split.success_rule
-        ('val_mini', 'semexp')
+        ('val_mini', 'geodesic')
         >>> {e.scene_id for e in split.episodes} <= set(split.scenes)
         True
     """
@@ -153,7 +154,7 @@ class SplitFile:
 
 
 def write_split(path: Path, name: str, episodes: list[Episode], scenes: dict[str, str],
-                success_rule: str = "semexp") -> None:
+                success_rule: str = "geodesic") -> None:
     """Write a split as Habitat-style json.gz (atomically)."""
     doc = {
         "episodes": [e.to_habitat() for e in episodes],
@@ -186,8 +187,11 @@ def read_split(path: Path | str) -> SplitFile:
     scenes = dict(meta.get("scenes", {}))
     for e in eps:
         scenes.setdefault(e.scene_id, "")
-    return SplitFile(str(meta.get("split", path.stem)), eps, scenes,
-                     str(meta.get("success_rule", "semexp")))
+    rule = meta.get("success_rule", "geodesic")
+    if rule not in SUCCESS_RULES:
+        raise ValueError(f"episode file {path}: torchnav.success_rule={rule!r} is unknown; "
+                         f"allowed: {list(SUCCESS_RULES)}")
+    return SplitFile(str(meta.get("split", path.stem)), eps, scenes, rule)
 
 
 def is_split_file(split: str) -> bool:

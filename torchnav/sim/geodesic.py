@@ -5,12 +5,18 @@ and their symmetries, no corner cutting), which overestimates the Euclidean leng
 a straight free path by at most 2.7%. Both storeys live in one graph: stair cells are
 the same node on both storeys, so distances run up and down the stairs.
 
-The success region of an episode (SemExp's Gibson rule) is the set of navigable cells
-within ``success_distance`` (1.0 m) of an instance of the goal category on the
-episode's storey, measured on the grid around walls (furniture does not block it: an
-object on a stand is reached from beside the stand). Habitat's rule is
-available too: view points are navigable cells within 1.0 m that see the object at
-eye level, and success means being within 0.1 m (geodesic) of a view point.
+The success region of an episode is the set of navigable cells where calling stop
+succeeds, under one of three rules (``success_rule``; see ``docs/benchmark.md``):
+
+* ``"geodesic"`` (the default): within ``success_distance`` (1.0 m) of an instance of
+  the goal category on the episode's storey, measured on the grid around walls
+  (furniture does not block it: an object on a stand is reached from beside the
+  stand). A stop on the far side of a wall does not count.
+* ``"semexp_circle"``: SemExp's code for Gibson: within a plain 1.0 m disk around the
+  instance's footprint (a morphological dilation), through walls.
+* ``"habitat"``: Habitat's ObjectNav rule: view points are navigable cells within
+  1.0 m that see the object at eye level, and success means being within 0.1 m
+  (geodesic) of a view point.
 
 >>> from torchnav.sim.house import generate_house
 >>> from torchnav.sim.occupancy import nav_grid
@@ -43,7 +49,7 @@ _MOVES = (  # (dy, dx, cells that must be free in between)
     (1, -2, ((0, -1), (1, -1))),
     (2, -1, ((1, 0), (1, -1))),
 )
-SUCCESS_RULES = ("semexp", "habitat")
+SUCCESS_RULES = ("geodesic", "semexp_circle", "habitat")
 
 
 def _shift(a: np.ndarray, dy: int, dx: int, fill) -> np.ndarray:
@@ -145,7 +151,7 @@ def instance_mask(grid: NavGrid, instance: int) -> np.ndarray:
 
 
 def success_region(house: House, grid: NavGrid, category: int, storey: int,
-                   rule: str = "semexp", success_distance: float = 1.0,
+                   rule: str = "geodesic", success_distance: float = 1.0,
                    viewpoint_radius: float = 0.1) -> np.ndarray:
     """Return the (S, Gy, Gx) bool mask of cells where stopping succeeds.
 
@@ -156,9 +162,9 @@ def success_region(house: House, grid: NavGrid, category: int, storey: int,
         grid: its navigation grids.
         category: the goal's ``torchnav.categories`` id.
         storey: the storey whose instances count (the region lies on it).
-        rule: ``"semexp"`` or ``"habitat"``.
-        success_distance: largest distance, metres, measured around walls, from an
-            instance's footprint.
+        rule: ``"geodesic"``, ``"semexp_circle"`` or ``"habitat"``.
+        success_distance: largest distance, metres, from an instance's footprint
+            (around walls; straight through them for ``"semexp_circle"``).
         viewpoint_radius: habitat rule: geodesic metres from a view point.
     """
     if rule not in SUCCESS_RULES:
@@ -169,10 +175,14 @@ def success_region(house: House, grid: NavGrid, category: int, storey: int,
     if not instances:
         return region
     free = ~grid.structure[storey] & ~np.isnan(grid.height[storey])
-    free_graph = GridGraph(free[None], grid.height[storey][None], grid.resolution, np.inf)
+    free_graph = (None if rule == "semexp_circle" else
+                  GridGraph(free[None], grid.height[storey][None], grid.resolution, np.inf))
     for inst in instances:
         foot = instance_mask(grid, inst)
-        near = distance_field(free_graph, (foot & free)[None], success_distance)[0]
+        if rule == "semexp_circle":
+            near = ndimage.distance_transform_edt(~foot) * grid.resolution
+        else:
+            near = distance_field(free_graph, (foot & free)[None], success_distance)[0]
         near = near <= success_distance
         cand = near & grid.navigable[storey]
         if rule == "habitat":

@@ -28,7 +28,7 @@ class SceneData:
         graph: the graph of its navigable cells, both storeys in one.
 
     Examples:
-        >>> data = SceneStore().scene("tn1-s000003-f1-A")
+        >>> data = SceneStore().scene("tn2-s000003-f1-A")
         >>> data.house.seed, data.grid.navigable.shape == data.graph.node.shape
         (3, True)
     """
@@ -38,28 +38,33 @@ class SceneData:
     graph: GridGraph
 
 
+def _check_rule(rule: str) -> str:
+    if rule not in SUCCESS_RULES:
+        raise ValueError(f"success_rule={rule!r} is unknown; allowed: {list(SUCCESS_RULES)}")
+    return rule
+
+
 class SceneStore:
     """LRU cache of :class:`SceneData` and goal distance fields.
 
     Args:
         body: the agent's collision cylinder the grids are made for.
-        success_rule: ``"semexp"`` or ``"habitat"`` (see :mod:`torchnav.sim.geodesic`).
+        success_rule: ``"geodesic"``, ``"semexp_circle"`` or ``"habitat"`` (see
+            :mod:`torchnav.sim.geodesic`): the rule of :meth:`goal_field`'s default.
         success_distance: metres from a goal object within which stopping succeeds.
         max_scenes: scenes kept before the least recently used is dropped.
         max_fields: goal distance fields kept before the least recently used is dropped.
 
     Examples:
         >>> store = SceneStore()
-        >>> field = store.goal_field("tn1-s000003-f1-A", goal=4, storey=0)  # toilet
+        >>> field = store.goal_field("tn2-s000003-f1-A", goal=4, storey=0)  # toilet
         >>> field.shape[0], float(field.min())
         (1, 0.0)
     """
 
-    def __init__(self, body: AgentBody = AgentBody(), success_rule: str = "semexp",
+    def __init__(self, body: AgentBody = AgentBody(), success_rule: str = "geodesic",
                  success_distance: float = 1.0, max_scenes: int = 64, max_fields: int = 256):
-        if success_rule not in SUCCESS_RULES:
-            raise ValueError(f"success_rule={success_rule!r} is unknown; "
-                             f"allowed: {list(SUCCESS_RULES)}")
+        _check_rule(success_rule)
         self.body, self.success_rule, self.success_distance = body, success_rule, success_distance
         self._scenes: OrderedDict[str, SceneData] = OrderedDict()
         self._fields: OrderedDict[tuple, np.ndarray] = OrderedDict()
@@ -79,11 +84,14 @@ class SceneStore:
             self._scenes.popitem(last=False)
         return data
 
-    def goal_field(self, scene_id: str, goal: int, storey: int) -> np.ndarray:
-        """Return (S, Gy, Gx) geodesic metres to the goal's success region (0 inside)."""
+    def goal_field(self, scene_id: str, goal: int, storey: int,
+                   rule: str | None = None) -> np.ndarray:
+        """Return (S, Gy, Gx) geodesic metres to the goal's success region (0 inside)
+        under ``rule`` (default: the store's ``success_rule``)."""
         if not 0 <= goal < len(GOAL_CATEGORIES):
             raise ValueError(f"goal={goal} must index categories.GOAL_CATEGORIES (0..5)")
-        key = (scene_id, goal, storey)
+        rule = self.success_rule if rule is None else _check_rule(rule)
+        key = (scene_id, goal, storey, rule)
         if key in self._fields:
             self._fields.move_to_end(key)
             return self._fields[key]
@@ -95,7 +103,7 @@ class SceneStore:
         if category not in data.house.categories_on_storey(storey):
             raise ValueError(f"object_category={CATEGORIES[category]!r} is absent from storey "
                              f"{storey} of {scene_id}")
-        region = success_region(data.house, data.grid, category, storey, self.success_rule,
+        region = success_region(data.house, data.grid, category, storey, rule,
                                 self.success_distance)
         field = distance_field(data.graph, region)
         self._fields[key] = field
