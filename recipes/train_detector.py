@@ -9,7 +9,7 @@ matches is loaded, so only the class-specific heads start fresh (fine-tuning).
 
 Frames come from random walks of :class:`~torchnav.sim.env.ObjectNavEnv` in the
 ``train`` split's houses, re-skinned in the chosen appearance domain (a scene id's last
-field: ``tn1-s000001-f1-B`` is train house 1 in domain B). Held-out frames come from
+field: ``tn2-s000001-f1-B`` is train house 1 in domain B). Held-out frames come from
 the ``val`` houses (other seeds) in ``--val-domain`` (A, the benchmark's look). Rendered
 frames are cached under ``--cache``. The checkpoint is written atomically every
 ``--ckpt-every`` steps with the optimiser state, and a rerun with the same ``--out``

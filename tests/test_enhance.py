@@ -22,7 +22,7 @@ from torchnav.sim.render_rgbd import RenderRGBD
 def _closet_episode(store) -> Episode:
     """An episode that starts at the back of a dead-end closet, facing its back wall."""
     for seed in range(100000, 100005):
-        sid = f"tn1-s{seed}-f1-A"
+        sid = f"tn2-s{seed}-f1-A"
         data = store.scene(sid)
         for room in data.house.rooms:
             if room.kind != "closet" or room.storey != 0:

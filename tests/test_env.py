@@ -21,7 +21,7 @@ def _env(store, episodes, **kw):
     return ObjectNavEnv(num_envs=len(episodes), source=src, **kw)
 
 
-def _ep(x, y, yaw, sid="tn1-s000003-f1-A", z=0.0, cat="toilet"):
+def _ep(x, y, yaw, sid="tn2-s000003-f1-A", z=0.0, cat="toilet"):
     return Episode("t", sid, (x, y, z), yaw, cat, 0, 1.0)
 
 
@@ -51,7 +51,7 @@ def test_specs_pass(store):
 
 
 def test_forward_and_turns(store):
-    x, y = _free_spot(store, "tn1-s000003-f1-A")
+    x, y = _free_spot(store, "tn2-s000003-f1-A")
     env = _env(store, [_ep(x, y, 0.0)])
     td = env.reset()
     td = _step(env, td, FORWARD)
@@ -66,7 +66,7 @@ def test_forward_and_turns(store):
 
 
 def test_wall_blocks_without_sliding_and_slides_with_it(store):
-    sid = "tn1-s000003-f1-A"
+    sid = "tn2-s000003-f1-A"
     g = store.scene(sid).grid
     # walk toward -y from a free cell until blocked: the agent must stop at the wall
     x, y = _free_spot(store, sid)
@@ -92,7 +92,7 @@ def test_wall_blocks_without_sliding_and_slides_with_it(store):
 
 
 def test_agent_climbs_the_stairs(store):
-    sid = scene_id(5, 2)
+    sid = scene_id(4, 2)  # toilets on both storeys
     house = store.scene(sid).house
     x0, y0, x1, y1 = house.holes[0]
     env = _env(store, [Episode("s", sid, (x0 - 0.3, (y0 + y1) / 2, 0.0), 0.0, "toilet", 0, 1.0)])
@@ -202,7 +202,7 @@ def test_reward_is_the_geodesic_progress_as_in_the_gymnasium_view(store):
     oracle = GeodesicOracle(env)
     td = env.reset()
     rewards, gains, actions = [], [], []
-    for _ in range(12):
+    for _ in range(20):
         td = oracle(td)
         actions.append(int(td[keys.ACTION]))
         out = env.step(td)

@@ -27,7 +27,7 @@ def test_rotation_round_trip(yaw):
 
 
 def test_habitat_frame():
-    ep = Episode("1", "tn1-s000003-f1-A", (1.0, 2.0, 3.0), 0.0, "bed", 1, 4.0)
+    ep = Episode("1", "tn2-s000003-f1-A", (1.0, 2.0, 3.0), 0.0, "bed", 1, 4.0)
     d = ep.to_habitat()
     assert d["start_position"] == [1.0, 3.0, -2.0]  # y-up, -z is our +y
     # Habitat's agent faces -z; torchnav yaw 0 faces +x: a -90 degree turn about +y
@@ -49,6 +49,38 @@ def test_frozen_split_shapes():
     assert {e.floor_id for e in mf.episodes} == {0, 1}
     assert len(load_split("train").scenes) >= 200
     assert len({e.episode_id for e in val.episodes}) == 1000
+
+
+def test_test_split_is_held_out_and_large():
+    """The held-out split: >= 20 houses and >= 1000 episodes with a two-storey part, none
+    of its houses (by id, seed or geometry) in any other split."""
+    from torchnav.sim.house import parse_scene_id
+    test = load_split("test")
+    assert len(test.scenes) >= 20 and len(test.episodes) >= 1000
+    assert any("-f2-" in sid for sid in test.scenes)
+    assert {e.floor_id for e in test.episodes} == {0, 1}
+    assert {e.scene_id for e in test.episodes} == set(test.scenes)
+    others = [load_split(s) for s in ("train", "val", "val_mini", "multifloor_val")]
+    for other in others:
+        assert not set(test.scenes) & set(other.scenes), other.name
+        assert not {parse_scene_id(s)[0] for s in test.scenes} & {
+            parse_scene_id(s)[0] for s in other.scenes}, other.name
+        assert not set(test.scenes.values()) & set(other.scenes.values()), other.name
+    assert all(min(parse_scene_id(s)[0] for s in test.scenes) > parse_scene_id(s)[0]
+               for o in others for s in o.scenes)
+
+
+@pytest.mark.parametrize("split", ["val_mini", "test"])
+def test_starts_are_clear_of_every_rules_region(split):
+    """Every frozen start is >= 1.5 m from the success region under each rule, so any
+    rule runs on the shipped splits (test: a sample of 100 episodes)."""
+    from torchnav.sim.episode_source import start_distance
+    from torchnav.sim.geodesic import SUCCESS_RULES
+    from torchnav.sim.scene_store import SceneStore
+    episodes = load_split(split).episodes[::12][:100]
+    for rule in SUCCESS_RULES:
+        store = SceneStore(success_rule=rule)
+        assert min(start_distance(store, e) for e in episodes) >= 1.5, rule
 
 
 def test_val_mini_episodes_agree_with_geometry(store):
@@ -98,12 +130,12 @@ def test_malformed_files_name_the_field(tmp_path):
     with pytest.raises(ValueError, match="json.gz"):
         read_split(p)
     with pytest.raises(ValueError, match="split"):
-        split_path("test")
+        split_path("tset")
 
 
 def test_nan_pose_is_rejected():
     with pytest.raises(ValueError, match="NaN"):
-        Episode("1", "tn1-s000003-f1-A", (float("nan"), 0.0, 0.0), 0.0, "bed", 0, 1.0)
+        Episode("1", "tn2-s000003-f1-A", (float("nan"), 0.0, 0.0), 0.0, "bed", 0, 1.0)
 
 
 def test_episode_problem_names_what_makes_an_episode_unsolvable(store):
@@ -113,7 +145,7 @@ def test_episode_problem_names_what_makes_an_episode_unsolvable(store):
     from torchnav.sim.episode_source import episode_problem, sample_episode
 
     for seed in range(1, 60):  # a train house lacking some goal category
-        sid = f"tn1-s{seed:06d}-f1-A"
+        sid = f"tn2-s{seed:06d}-f1-A"
         present = store.scene(sid).house.categories_on_storey(0)
         missing = [CATEGORIES[c] for c in GOAL_CATEGORIES if c not in present]
         if missing:
@@ -127,3 +159,10 @@ def test_episode_problem_names_what_makes_an_episode_unsolvable(store):
     x, y, z = ep.start_position
     assert "not on navigable floor" in episode_problem(
         store, dataclasses.replace(ep, start_position=(x, y, z + 1.0)))
+    grid = store.scene(sid).grid
+    field = store.goal_field(sid, ep.goal, 0)[0]
+    jj, ii = np.nonzero((field == 0) & grid.navigable[0])  # a start inside the region
+    inside = (grid.origin[0] + (ii[0] + 0.5) * grid.resolution,
+              grid.origin[1] + (jj[0] + 0.5) * grid.resolution, z)
+    assert "inside the success region" in episode_problem(
+        store, dataclasses.replace(ep, start_position=inside))

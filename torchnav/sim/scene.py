@@ -258,7 +258,7 @@ class House:
         >>> from torchnav.sim.house import generate_house
         >>> h = generate_house(3, storeys=2)
         >>> h.scene_id, h.num_storeys, len(h.holes)
-        ('tn1-s000003-f2-A', 2, 1)
+        ('tn2-s000003-f2-A', 2, 1)
         >>> 4 in h.categories_on_storey(0) | h.categories_on_storey(1)  # a toilet
         True
     """

@@ -1,7 +1,7 @@
 """Pictures of a house and an episode: top-down plan beside a strip of frames.
 
 >>> from torchnav.sim.scene_store import SceneStore
->>> data = SceneStore().scene("tn1-s000003-f1-A")
+>>> data = SceneStore().scene("tn2-s000003-f1-A")
 >>> topdown(data.house, data.grid, storey=0).dtype
 dtype('uint8')
 """
