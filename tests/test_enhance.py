@@ -21,7 +21,8 @@ from torchnav.sim.render_rgbd import RenderRGBD
 
 def _closet_episode(store) -> Episode:
     """An episode that starts at the back of a dead-end closet, facing its back wall."""
-    for seed in range(100000, 100005):
+    from torchnav.sim.episode_source import episode_problem
+    for seed in range(100000, 100030):
         sid = f"tn2-s{seed}-f1-A"
         data = store.scene(sid)
         for room in data.house.rooms:
@@ -35,14 +36,15 @@ def _closet_episode(store) -> Episode:
             # the back wall is the room side farthest from the door
             cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
             if doors[0].axis == "x":  # door in a wall along x: closet runs along y
-                back_y = y0 + 0.3 if dy > cy else y1 - 0.3
+                back_y = y0 + 0.35 if dy > cy else y1 - 0.35
                 x, y, yaw = cx, back_y, -math.pi / 2 if dy > cy else math.pi / 2
             else:
-                back_x = x0 + 0.3 if dx > cx else x1 - 0.3
+                back_x = x0 + 0.35 if dx > cx else x1 - 0.35
                 x, y, yaw = back_x, cy, math.pi if dx > cx else 0.0
-            row, col = data.grid.cell_of(x, y)
-            if data.grid.navigable[0, row, col]:
-                return Episode("closet", sid, (x, y, 0.0), yaw, "chair", 0, 5.0)
+            for goal in ("chair", "couch", "toilet", "bed", "tv", "potted plant"):
+                ep = Episode("closet", sid, (x, y, 0.0), yaw, goal, 0, 5.0)
+                if episode_problem(store, ep) is None:
+                    return ep
     raise AssertionError("no closet found")
 
 
