@@ -4,9 +4,11 @@
     python recipes/evaluate.py eval=val out_dir=outputs/eval/reference
     # 2. serve the study (the subset is chosen once and stored in the results folder)
     python recipes/human_baseline.py serve --reference outputs/eval/reference/episodes.jsonl \\
-        --subset-size 50 --results outputs/human
-    #    each participant opens http://127.0.0.1:8000, enters an id, plays practice, then
+        --subset-size 50 --results outputs/human --participants p01,p02,p03
+    #    each participant opens http://127.0.0.1:8000, enters an id, reads the
+    #    instructions, plays practice (at least --practice-min episodes), then the
     #    evaluation; a later `serve --results outputs/human` continues the same study
+    #    (`--participants p04` there registers one more)
     # 3. the table (per participant and the mean), also written under the results folder
     python recipes/human_baseline.py score --results outputs/human
 
@@ -17,7 +19,6 @@ reference-based subset, e.g. for a pilot.
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import signal
 import sys
@@ -38,7 +39,7 @@ def build_protocol(args: argparse.Namespace) -> Protocol:
     stored = Path(args.results) / "protocol.json"
     chosen = args.reference or args.episodes or args.all
     if stored.exists() and not chosen:
-        return Protocol.from_json(json.loads(stored.read_text()))
+        return Protocol.load(args.results)
     n = len(load_split(args.split).episodes)
     reference: dict = {}
     if args.episodes:
@@ -62,7 +63,8 @@ def build_protocol(args: argparse.Namespace) -> Protocol:
                  "protocol), --episodes i,j,k or --all")
     return Protocol(split=args.split, episodes=play_order(subset, args.seed),
                     practice_split=args.practice_split,
-                    practice_episodes=args.practice_episodes, practice_seed=args.seed,
+                    practice_episodes=args.practice_episodes,
+                    practice_min=args.practice_min, practice_seed=args.seed,
                     width=args.width, height=args.height, max_steps=args.max_steps,
                     reference=reference)
 
@@ -81,32 +83,44 @@ def main(argv: list[str] | None = None) -> None:
     serve.add_argument("--all", action="store_true", help="every episode of --split")
     serve.add_argument("--seed", type=int, default=0)
     serve.add_argument("--practice-split", default="train")
-    serve.add_argument("--practice-episodes", type=int, default=3)
+    serve.add_argument("--practice-episodes", type=int, default=5,
+                       help="practice episodes offered")
+    serve.add_argument("--practice-min", type=int, default=3,
+                       help="practice episodes required before the evaluation")
+    serve.add_argument("--participants",
+                       help="comma-separated ids to register; once any are, the evaluation "
+                            "refuses other ids")
     serve.add_argument("--width", type=int, default=160)
     serve.add_argument("--height", type=int, default=120)
     serve.add_argument("--max-steps", type=int, default=500)
     serve.add_argument("--host", default="127.0.0.1")
     serve.add_argument("--port", type=int, default=8000)
+    serve.add_argument("--allowed-host", action="append", default=[],
+                       help="another host name the page is opened by (e.g. behind a proxy)")
     args = p.parse_args(argv)
     torch.set_num_threads(1)
     if args.command == "score":
-        proto = Path(args.results) / "protocol.json"
-        max_steps = json.loads(proto.read_text())["max_steps"] if proto.exists() else 500
-        print(write_tables(args.results, max_steps))
+        try:
+            print(write_tables(args.results))
+        except ValueError as e:  # no study here, a damaged protocol or record
+            print(f"score: {e}", file=sys.stderr)
+            sys.exit(2)
         return
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s")
-    protocol = build_protocol(args)
     try:
-        app = HumanBaselineApp(args.results, protocol)
-    except ValueError as e:  # another study in this results folder, or a bad subset
+        protocol = build_protocol(args)
+        ids = args.participants.split(",") if args.participants is not None else None
+        app = HumanBaselineApp(args.results, protocol, participants=ids)
+    except ValueError as e:  # another study here, a bad subset, id or protocol
         sys.exit(str(e))
     ref = protocol.reference
     if ref:
         print(f"evaluation subset: {len(protocol.episodes)} of split {protocol.split!r}; "
               f"reference SR {ref['sr_subset']:.3f} on it, {ref['sr_split']:.3f} on the split")
-    server = make_server(app, args.host, args.port)
-    host, port = server.server_address[:2]
-    print(f"serving on http://{host}:{port}/  (results in {app.root}; Ctrl-C to stop)")
+    server = make_server(app, args.host, args.port, hosts=args.allowed_host)
+    registered = "any id" if app.registered is None else f"{len(app.registered)} registered ids"
+    print(f"serving on http://{server.address}/  (results in {app.root}; evaluation open to "
+          f"{registered} after {protocol.practice_min} practice episodes; Ctrl-C to stop)")
     def stop(*_):
         raise KeyboardInterrupt
 
@@ -117,7 +131,10 @@ def main(argv: list[str] | None = None) -> None:
         pass
     finally:
         server.server_close()
-        print(write_tables(args.results, protocol.max_steps))
+        try:
+            print(write_tables(args.results))
+        except ValueError as e:
+            print(f"score: {e}", file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -28,7 +28,7 @@ EVAL = SHORT_EPISODES[:3]
 def study(tmp_path_factory, store):
     root = tmp_path_factory.mktemp("human") / "results"
     app = HumanBaselineApp(root, Protocol(split="val_mini", episodes=EVAL,
-                                          practice_episodes=1), store=store)
+                                          practice_episodes=1, practice_min=0), store=store)
     server = serve(app)
     yield app, server, root
     server.shutdown()
@@ -222,7 +222,7 @@ def test_practice_mode_and_tables(study):
     app, server, root = study
     s = play(server, "dora", [1, 0], mode="practice")
     assert s["done"] and s["episode"] == "p0" and set(s["result"]) == {"success", "spl", "dts",
-                                                                       "steps"}
+                                                                       "steps", "collisions"}
     rec = ParticipantStore(root, "practice", "dora").record("p0")
     assert rec["split"] == "train" and rec["scene_id"] in EpisodeSource("train").scenes
     status, s = post(server, "/api/episode", who("dora", "practice"))
@@ -232,7 +232,7 @@ def test_practice_mode_and_tables(study):
             play(server, pid, [2, 0])
     table, rows = participant_table(root)
     names = [r["name"] for r in rows]
-    assert {"eve", "fay"} <= set(names) and names[-1].startswith("mean over participants")
+    assert {"eve", "fay"} <= set(names) and names[-1].startswith("mean over participants who")
     assert "| run | episodes | SR | SPL | DTS | D-SR | D-SPL | D-DTS |" in table
     eve = next(r for r in rows if r["name"] == "eve")
     assert eve["episodes"] == 3 and eve["SR"] == 0.0

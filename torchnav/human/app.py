@@ -1,7 +1,10 @@
 """The teleoperation protocol without HTTP: which episode a participant plays next, steps.
 
-:class:`HumanBaselineApp` answers two requests, both given as parsed JSON objects:
+:class:`HumanBaselineApp` answers three requests, all given as parsed JSON objects:
 
+* ``participant(participant)``: where the participant stands (the normalised id,
+  whether it is registered, practice and evaluation progress, the episode in progress,
+  whether the evaluation is open and why not) and the rules the instructions state.
 * ``episode(participant, mode, episode=None)``: the episode in progress (a closed
   browser or a restarted server continues it, replaying its stored actions), else the
   next unplayed one; ``{"finished": true}`` when none is left. Naming an episode that
@@ -12,20 +15,27 @@
   (two tabs, a retried request) are refused with 409 instead of applied twice.
 
 Modes: ``practice`` (episodes sampled on the practice split, default ``train``) and
-``evaluation`` (the protocol's subset of ``val``). Finished episodes are written by
+``evaluation`` (the protocol's subset of ``val``). The evaluation is refused (403) to a
+participant who has finished fewer than ``protocol.practice_min`` practice episodes and,
+once ids are registered (``participants``), to an unregistered id. Ids are normalised
+(:func:`normalize_participant_id`). Finished episodes are written by
 :class:`ParticipantStore` with their metrics; practice answers show the outcome,
-evaluation answers do not. Requests are served one at a time (a lock), so threads of
-the HTTP server never step an env concurrently.
+evaluation answers say how many episodes remain. Requests are served one at a time (a
+lock), so threads of the HTTP server never step an env concurrently. A participant's env
+idle for ``idle_release_s`` is released by :meth:`HumanBaselineApp.release_idle` (the
+server calls it); the next request rebuilds it from the stored actions.
 """
 
 from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
-from torchnav.human.game import HumanEpisode
-from torchnav.human.participants import MODES, ParticipantStore, sanitize_participant_id
+from torchnav.human.game import FORWARD_M, SUCCESS_M, TURN_DEG, HumanEpisode
+from torchnav.human.participants import (MODES, ParticipantStore, normalize_participant_id,
+                                         register_participants, registered_participants)
 from torchnav.human.protocol import Protocol
 from torchnav.human.scoring import episode_metrics_row
 from torchnav.sim.camera import Camera
@@ -40,7 +50,8 @@ class HttpError(Exception):
     """A refused request: HTTP status and a message for the client.
 
     Args:
-        status: the HTTP status code (400 bad request, 404 unknown episode, 409 refused).
+        status: the HTTP status code (400 bad request, 403 not allowed yet, 404 unknown
+            episode, 409 refused).
         message: the explanation sent to the client.
 
     Examples:
@@ -71,26 +82,40 @@ class HumanBaselineApp:
             saved there earlier must equal ``protocol``.
         protocol: the study's fixed conditions.
         store: scene cache shared by all episodes; default: a fresh :class:`SceneStore`.
+        participants: ids to register (added to those registered earlier in ``root``);
+            once any are registered, only they may play the evaluation.
+        idle_release_s: seconds after which an idle participant's env is released.
+        clock: the clock of ``idle_release_s`` (a test passes its own).
 
     Examples:
         >>> import tempfile
         >>> from torchnav.human.protocol import Protocol
-        >>> app = HumanBaselineApp(tempfile.mkdtemp(), Protocol(split="val_mini", episodes=(4, 7)))
+        >>> app = HumanBaselineApp(tempfile.mkdtemp(), Protocol(
+        ...     split="val_mini", episodes=(4, 7), practice_min=0), participants=["Ann"])
+        >>> app.participant({"participant": "ANN "})["evaluation_open"]
+        True
         >>> obs = app.episode({"participant": "ann", "mode": "evaluation"})
         >>> obs["episode"], obs["step"], obs["progress"]
         ('e4', 0, [0, 2])
-        >>> app.step({"participant": "ann", "mode": "evaluation", "episode": "e4", "step": 0,
-        ...           "action": 0})["done"]
-        True
+        >>> done = app.step({"participant": "ann", "mode": "evaluation", "episode": "e4",
+        ...                  "step": 0, "action": 0})
+        >>> done["done"], done["remaining"]
+        (True, 1)
         >>> app.episode({"participant": "ann", "mode": "evaluation", "episode": "e4"})
         Traceback (most recent call last):
         ...
         torchnav.human.app.HttpError: 409: episode e4 was already played by ann
     """
 
-    def __init__(self, root: str | Path, protocol: Protocol, store: SceneStore | None = None):
+    def __init__(self, root: str | Path, protocol: Protocol, store: SceneStore | None = None,
+                 participants: Iterable[str] | None = None, idle_release_s: float = 300.0,
+                 clock: Callable[[], float] = time.monotonic):
         self.root = Path(root).resolve()
         self.protocol = protocol.save_or_check(self.root)
+        self.registered = (register_participants(self.root, list(participants))
+                           if participants is not None else registered_participants(self.root))
+        self.idle_release_s, self.clock = idle_release_s, clock
+        self._last_used: dict[tuple[str, str], float] = {}
         self.store = store or SceneStore()
         self.camera = Camera(width=protocol.width, height=protocol.height)
         split = load_split(protocol.split)
@@ -130,36 +155,110 @@ class HumanBaselineApp:
                 game.step(int(a))
         return game
 
+    def _active_key(self, pstore: ParticipantStore) -> str | None:
+        """Key of the participant's episode in progress, in memory or on disk."""
+        slot = (pstore.mode, pstore.participant)
+        if slot in self._games:
+            return self._games[slot].key
+        active = pstore.active()
+        if active is None or active["key"] not in self._order(pstore.mode) or \
+                active["key"] in pstore.played():
+            return None
+        return active["key"]
+
     def _game(self, pstore: ParticipantStore) -> HumanEpisode | None:
         """The participant's episode in progress, rebuilt from disk if the server restarted."""
         slot = (pstore.mode, pstore.participant)
         if slot not in self._games:
-            active = pstore.active()
-            if active is None or active["key"] not in self._order(pstore.mode) or \
-                    active["key"] in pstore.played():
+            if self._active_key(pstore) is None:
                 return None
+            active = pstore.active()
             self._games[slot] = self._new_game(pstore.mode, active["key"], active["actions"])
+        self._last_used[slot] = self.clock()
         return self._games[slot]
 
-    def _parse(self, body: dict) -> ParticipantStore:
+    def release_idle(self) -> int:
+        """Release the envs of participants idle for ``idle_release_s``; return how many.
+
+        Skipped (0) while a request holds the lock: the server calls it between requests.
+        """
+        if not self.lock.acquire(blocking=False):
+            return 0
+        try:
+            now = self.clock()
+            idle = [slot for slot in self._games
+                    if now - self._last_used.get(slot, now) >= self.idle_release_s]
+            for slot in idle:
+                del self._games[slot]
+                self._last_used.pop(slot, None)
+            return len(idle)
+        finally:
+            self.lock.release()
+
+    def _pid(self, body: dict) -> str:
         if not isinstance(body, dict):
             raise HttpError(400, "expected a JSON object")
-        pid = body.get("participant")
         try:
-            sanitize_participant_id(pid)
+            return normalize_participant_id(body.get("participant"))
         except ValueError as e:
             raise HttpError(400, str(e)[:200]) from None
+
+    def _evaluation_refusal(self, pid: str) -> str | None:
+        """Why ``pid`` may not play the evaluation yet (``None``: it may)."""
+        if self.registered is not None and pid not in self.registered:
+            return (f"participant id {pid!r} is not registered for this study: check the "
+                    "spelling, or ask the experimenter to register it")
+        done = len(self._done(ParticipantStore(self.root, "practice", pid), "practice"))
+        if done < self.protocol.practice_min:
+            return (f"finish at least {self.protocol.practice_min} practice episodes before "
+                    f"the evaluation ({done} done)")
+        return None
+
+    def _parse(self, body: dict) -> ParticipantStore:
+        pid = self._pid(body)
         mode = body.get("mode")
         if mode not in MODES:
             raise HttpError(400, f"field 'mode': expected one of {list(MODES)}")
+        if mode == "evaluation":
+            refusal = self._evaluation_refusal(pid)
+            if refusal:
+                raise HttpError(403, refusal)
         return ParticipantStore(self.root, mode, pid)
+
+    def _done(self, pstore: ParticipantStore, mode: str) -> set[str]:
+        return pstore.played() & set(self._order(mode))
 
     def _state(self, pstore: ParticipantStore, game: HumanEpisode) -> dict:
         order = self._order(pstore.mode)
-        return dict(game.observation(), mode=pstore.mode, participant=pstore.participant,
-                    progress=[len(pstore.played() & set(order)), len(order)])
+        done = len(self._done(pstore, pstore.mode))
+        out = dict(game.observation(), mode=pstore.mode, participant=pstore.participant,
+                   progress=[done, len(order)], remaining=len(order) - done)
+        if pstore.mode == "practice":
+            out["practice_min"] = self.protocol.practice_min
+        return out
 
     # ------------------------------------------------------------------ requests
+    def participant(self, body: dict) -> dict:
+        """Where a participant stands, and the rules (see the module doc)."""
+        with self.lock:
+            pid = self._pid(body)
+            stores = {m: ParticipantStore(self.root, m, pid) for m in MODES}
+            active = [m for m in MODES if self._active_key(stores[m]) is not None]
+            refusal = self._evaluation_refusal(pid)
+            p = self.protocol
+            return {
+                "participant": pid,
+                "registered": None if self.registered is None else pid in self.registered,
+                "practice": [len(self._done(stores["practice"], "practice")),
+                             p.practice_episodes],
+                "practice_min": p.practice_min,
+                "evaluation": [len(self._done(stores["evaluation"], "evaluation")),
+                               len(self.eval_order)],
+                "active": active[-1] if active else None,
+                "evaluation_open": refusal is None, "evaluation_refusal": refusal,
+                "rules": {"forward_m": FORWARD_M, "turn_deg": TURN_DEG,
+                          "max_steps": p.max_steps, "success_m": SUCCESS_M}}
+
     def episode(self, body: dict) -> dict:
         """Start or continue an episode (see the module doc)."""
         with self.lock:
@@ -179,13 +278,15 @@ class HumanBaselineApp:
                                      f"{pstore.participant}")
             todo = [k for k in order if k not in played]
             if not todo:
-                return {"finished": True, "mode": pstore.mode,
-                        "participant": pstore.participant, "progress": [len(order)] * 2}
+                return {"finished": True, "mode": pstore.mode, "remaining": 0,
+                        "participant": pstore.participant, "progress": [len(order)] * 2,
+                        "practice_min": self.protocol.practice_min}
             if key is not None and key != todo[0]:
                 raise HttpError(409, f"episodes are played in order; the next is {todo[0]}")
             game = self._new_game(pstore.mode, todo[0])
             pstore.write_active(game.key, [])
             self._games[(pstore.mode, pstore.participant)] = game
+            self._last_used[(pstore.mode, pstore.participant)] = self.clock()
             return self._state(pstore, game)
 
     def step(self, body: dict) -> dict:
@@ -219,9 +320,11 @@ class HumanBaselineApp:
             record["failure"] = game.episode_record().failure
             pstore.write_record(game.key, record)
             del self._games[(pstore.mode, pstore.participant)]
+            self._last_used.pop((pstore.mode, pstore.participant), None)
             out = self._state(pstore, game)
             if pstore.mode == "practice":
                 m = record["metrics"]
                 out["result"] = {"success": game.success, "spl": round(m["spl"], 3),
-                                 "dts": round(m["dts"], 2), "steps": game.steps}
+                                 "dts": round(m["dts"], 2), "steps": game.steps,
+                                 "collisions": sum(game.collided)}
             return out

@@ -4,7 +4,8 @@ A :class:`HumanEpisode` runs a one-env :class:`ObjectNavEnv` with :class:`Render
 on a single episode, so the person sees exactly the agent's observations (egocentric
 RGB and depth at the configured resolution, the goal category, the step count) and
 nothing else. Every step appends to the trajectory (action, geodesic distance to the
-success region, path length, pose, collision, time); :meth:`HumanEpisode.record` is the
+success region, path length, pose, collision, time); the observation says whether the
+last move was blocked, so the page can show it. :meth:`HumanEpisode.record` is the
 finished episode's JSON record and :meth:`HumanEpisode.episode_record` the
 :class:`EpisodeRecord` the agents' metric code scores.
 """
@@ -29,7 +30,10 @@ from torchnav.sim.episodes import Episode
 from torchnav.sim.render_rgbd import RenderRGBD
 from torchnav.sim.scene_store import SceneStore
 
-__all__ = ["HumanEpisode", "png_data_url"]
+__all__ = ["FORWARD_M", "SUCCESS_M", "TURN_DEG", "HumanEpisode", "png_data_url"]
+
+FORWARD_M, TURN_DEG = 0.25, 30.0  # the agents' step sizes (ObjectNavEnv's defaults)
+SUCCESS_M = 1.0  # success: stop within this geodesic distance of a goal object
 
 
 def png_data_url(image: np.ndarray) -> str:
@@ -73,7 +77,8 @@ class HumanEpisode:
                  camera: Camera = Camera(), max_steps: int = 500, split: str = "val"):
         store = store or SceneStore()
         source = EpisodeSource(split, store, episodes=[episode], sample=False)
-        base = ObjectNavEnv(num_envs=1, max_steps=max_steps, source=source, store=store)
+        base = ObjectNavEnv(num_envs=1, max_steps=max_steps, source=source, store=store,
+                            forward_step=FORWARD_M, turn_angle_deg=TURN_DEG)
         self.env = TransformedEnv(base, RenderRGBD(camera))
         self.episode, self.index, self.key, self.split = episode, index, key, split
         self.camera, self.max_steps = camera, max_steps
@@ -122,14 +127,18 @@ class HumanEpisode:
             self.wrong_floor = int(nxt[keys.STOREY][0]) != self.episode.floor_id
 
     def observation(self) -> dict:
-        """What the person sees: RGB and depth PNGs, goal category and step count."""
+        """What the person sees: RGB and depth PNGs, goal category, step count and whether
+        the last move was blocked (``collided``; ``collisions`` counts them)."""
         rgb = self.td[keys.RGB][0].numpy()
         depth = self.td[keys.DEPTH][0, ..., 0].numpy()
         grey = np.clip(depth / self.camera.max_depth * 255.0, 0, 255).astype(np.uint8)
         return {"episode": self.key, "goal": self.episode.object_category, "step": self.steps,
                 "max_steps": self.max_steps, "width": self.camera.width,
                 "height": self.camera.height, "rgb": png_data_url(rgb),
-                "depth": png_data_url(grey), "done": self.done}
+                "depth": png_data_url(grey), "min_depth": self.camera.min_depth,
+                "max_depth": self.camera.max_depth, "done": self.done,
+                "collided": bool(self.collided and self.collided[-1]),
+                "collisions": sum(self.collided)}
 
     def episode_record(self) -> EpisodeRecord:
         """The trajectory as the agents' :class:`EpisodeRecord` (for the metric code)."""

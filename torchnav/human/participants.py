@@ -4,10 +4,15 @@ Layout: ``<root>/<mode>/<participant>/<episode>.json`` for each finished episode
 ``<root>/<mode>/<participant>/active.json`` for the episode being played (its actions
 so far, so that a closed browser or a restarted server continues it). Every file is
 written to a temporary name in the same folder, flushed and renamed over the target,
-so a crash never leaves a torn record. Participant ids and episode keys are checked
-against a strict pattern and every path is verified to lie inside ``root``.
+so a crash never leaves a torn record. Participant ids are normalised (surrounding
+spaces dropped, lower case) and checked against a strict pattern, episode keys too, and
+every path is verified to lie inside ``root``. ``<root>/participants.json`` holds the ids
+the experimenter registered (``serve --participants a,b,c``); once it exists, only those
+ids may play the evaluation.
 
->>> sanitize_participant_id("../etc")  # doctest: +ELLIPSIS
+>>> normalize_participant_id("  Ann-07 ")
+'ann-07'
+>>> normalize_participant_id("../etc")  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
 ValueError: participant id '../etc': use 1-64 letters, digits, ...
@@ -22,27 +27,75 @@ import tempfile
 from pathlib import Path
 
 __all__ = ["MODES", "ParticipantStore", "atomic_write_json", "list_participants",
+           "normalize_participant_id", "register_participants", "registered_participants",
            "sanitize_participant_id"]
 
 MODES = ("practice", "evaluation")
-_ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.\-]{0,63}")
+_ID = re.compile(r"[a-z0-9][a-z0-9_.\-]{0,63}")
 _KEY = re.compile(r"[a-z][0-9]{1,9}")  # episode keys: e<index> (evaluation), p<k> (practice)
 _ACTIVE = "active.json"
+_REGISTERED = "participants.json"
 
 
 def sanitize_participant_id(value: object) -> str:
-    """Return ``value`` if it is a safe participant id, else raise ``ValueError``.
+    """Return ``value`` if it is a safe, normalised participant id, else raise ``ValueError``.
 
-    Safe ids are 1-64 characters of ``[A-Za-z0-9_.-]`` starting with a letter or digit,
+    Safe ids are 1-64 characters of ``[a-z0-9_.-]`` starting with a letter or digit,
     so they can never name a parent folder, an absolute path or a hidden file.
 
-    >>> sanitize_participant_id("P-07")
-    'P-07'
+    >>> sanitize_participant_id("p-07")
+    'p-07'
     """
     if not isinstance(value, str) or not _ID.fullmatch(value):
         raise ValueError(f"participant id {value!r}: use 1-64 letters, digits, '_', '-' or "
-                         "'.', starting with a letter or digit")
+                         "'.', starting with a letter or digit (case is ignored)")
     return value
+
+
+def normalize_participant_id(value: object) -> str:
+    """The id as stored: surrounding spaces dropped, lower case, then checked.
+
+    So ``"Ann"``, ``"ann "`` and ``"ANN"`` are one participant.
+
+    >>> normalize_participant_id("P-07")
+    'p-07'
+    """
+    return sanitize_participant_id(value.strip().lower() if isinstance(value, str) else value)
+
+
+def registered_participants(root: str | Path) -> frozenset[str] | None:
+    """The registered ids of the study under ``root``; ``None`` if none were registered.
+
+    >>> import tempfile
+    >>> root = tempfile.mkdtemp()
+    >>> registered_participants(root) is None
+    True
+    >>> sorted(register_participants(root, ["Ann", "bob"]))
+    ['ann', 'bob']
+    >>> sorted(registered_participants(root))
+    ['ann', 'bob']
+    """
+    path = Path(root) / _REGISTERED
+    if not path.exists():
+        return None
+    try:
+        ids = json.loads(path.read_text())["registered"]
+        return frozenset(normalize_participant_id(p) for p in ids)
+    except (json.JSONDecodeError, KeyError, TypeError, ValueError) as e:
+        raise ValueError(f"{path}: not a list of registered participant ids ({e}); fix or "
+                         "delete it and register them again with serve --participants") from None
+
+
+def register_participants(root: str | Path, ids: list[str]) -> frozenset[str]:
+    """Add ``ids`` (normalised) to the study's registered ids; return all of them."""
+    new = {normalize_participant_id(p) for p in ids}
+    if not new:
+        raise ValueError("participants: no id given (expected a comma-separated list)")
+    known = registered_participants(root) or frozenset()
+    root = Path(root)
+    root.mkdir(parents=True, exist_ok=True)
+    atomic_write_json(root / _REGISTERED, {"registered": sorted(known | new)})
+    return known | new
 
 
 def atomic_write_json(path: Path, data: object) -> None:
@@ -65,7 +118,7 @@ class ParticipantStore:
     Args:
         root: the results folder.
         mode: ``"practice"`` or ``"evaluation"``.
-        participant: the participant's id (checked by :func:`sanitize_participant_id`).
+        participant: the participant's id (see :func:`normalize_participant_id`).
 
     Examples:
         >>> import tempfile
@@ -81,7 +134,7 @@ class ParticipantStore:
         if mode not in MODES:
             raise ValueError(f"mode {mode!r}: must be one of {MODES}")
         self.root = Path(root).resolve()
-        self.participant = sanitize_participant_id(participant)
+        self.participant = normalize_participant_id(participant)
         self.dir = (self.root / mode / self.participant).resolve()
         if not self.dir.is_relative_to(self.root):  # defence in depth: the id is checked
             raise ValueError(f"participant id {participant!r} leaves the results folder")
@@ -99,8 +152,17 @@ class ParticipantStore:
         return {p.stem for p in self.dir.glob("*.json") if _KEY.fullmatch(p.stem)}
 
     def record(self, key: str) -> dict:
-        """The stored record of a finished episode."""
-        return json.loads(self._path(key).read_text())
+        """The stored record of a finished episode; a damaged file raises ``ValueError``."""
+        path = self._path(key)
+        try:
+            data = json.loads(path.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as e:
+            raise ValueError(f"{path}: damaged trajectory record (not JSON: {e}); move it "
+                             "aside to score the others") from None
+        if not isinstance(data, dict):
+            raise ValueError(f"{path}: damaged trajectory record (a JSON "
+                             f"{type(data).__name__}, not an object); move it aside")
+        return data
 
     def records(self) -> list[dict]:
         """All finished records, ordered by episode key number."""

@@ -1,7 +1,8 @@
 """The fixed conditions of one human-baseline study, stored beside its results.
 
 A :class:`Protocol` names the evaluation split and the ordered episode subset, the
-practice source, the camera resolution and the step limit. It is written to
+practice source and the practice required before the evaluation, the camera resolution
+and the step limit. It is written to
 ``<results>/protocol.json`` on the first start; a later start with different
 conditions is refused (as the agents' results store refuses another config), so all
 participants of a study play the same episodes under the same conditions.
@@ -39,7 +40,9 @@ class Protocol:
         episodes: indices into ``split`` of the evaluation subset, in play order
             (non-empty, no repeats).
         practice_split: split the practice episodes are sampled from.
-        practice_episodes: number of practice episodes (>= 0).
+        practice_episodes: number of practice episodes offered (>= 0).
+        practice_min: practice episodes a participant finishes before the evaluation
+            opens (0..``practice_episodes``).
         practice_seed: seed of the practice sampling (the same episodes for everyone).
         width: camera image width in pixels.
         height: camera image height in pixels.
@@ -61,7 +64,8 @@ class Protocol:
     split: str = "val"
     episodes: tuple[int, ...] = ()  # split indices, in play order
     practice_split: str = "train"
-    practice_episodes: int = 3
+    practice_episodes: int = 5
+    practice_min: int = 3
     practice_seed: int = 0
     width: int = 160
     height: int = 120
@@ -76,6 +80,9 @@ class Protocol:
         if self.practice_episodes < 0 or self.max_steps < 1:
             raise ValueError(f"practice_episodes={self.practice_episodes} must be >= 0 and "
                              f"max_steps={self.max_steps} >= 1")
+        if not 0 <= self.practice_min <= self.practice_episodes:
+            raise ValueError(f"practice_min={self.practice_min}: must be in 0..practice_episodes"
+                             f" ({self.practice_episodes})")
 
     def to_json(self) -> dict:
         d = asdict(self)
@@ -84,7 +91,27 @@ class Protocol:
 
     @classmethod
     def from_json(cls, data: dict) -> Protocol:
-        return cls(**{**data, "episodes": tuple(data["episodes"])})
+        """The protocol of a stored ``protocol.json`` (one from before ``practice_min``
+        existed asked for no practice)."""
+        if not isinstance(data, dict) or "episodes" not in data:
+            raise ValueError("protocol: expected an object with 'episodes'")
+        unknown = sorted(set(data) - set(cls.__dataclass_fields__))
+        if unknown:
+            raise ValueError(f"protocol: unknown fields {unknown}; allowed: "
+                             f"{sorted(cls.__dataclass_fields__)}")
+        return cls(**{"practice_min": 0, **data, "episodes": tuple(data["episodes"])})
+
+    @classmethod
+    def load(cls, root: str | Path) -> Protocol:
+        """The protocol stored under ``root``; a missing or damaged file raises ``ValueError``."""
+        path = Path(root) / "protocol.json"
+        if not path.exists():
+            raise ValueError(f"{path}: no protocol here; is {root} a human-baseline results "
+                             "folder (recipes/human_baseline.py serve --results)?")
+        try:
+            return cls.from_json(json.loads(path.read_text()))
+        except (json.JSONDecodeError, UnicodeDecodeError, TypeError, ValueError) as e:
+            raise ValueError(f"{path}: damaged protocol ({e})") from None
 
     def save_or_check(self, root: str | Path) -> Protocol:
         """Write ``protocol.json`` under ``root``, or check it matches the stored one."""
@@ -92,7 +119,7 @@ class Protocol:
         root.mkdir(parents=True, exist_ok=True)
         path = root / "protocol.json"
         if path.exists():
-            stored = json.loads(path.read_text())
+            stored = Protocol.load(root).to_json()
             now = self.to_json()
             diff = [f"{k}: {stored.get(k)!r} stored, {now.get(k)!r} now"
                     for k in sorted(set(stored) | set(now)) if stored.get(k) != now.get(k)]

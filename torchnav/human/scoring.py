@@ -3,9 +3,11 @@
 A stored trajectory becomes the :class:`EpisodeRecord` the evaluation runner produces
 for agents, and goes through the same :func:`traces`, :func:`episode_metrics` and
 :func:`summarize` (SR, SPL, DTS and the dynamic-limit D-SR, D-SPL, D-DTS, with 95%
-intervals). The table has one row per participant and a last row averaging the
-participants (the mean of their per-participant values; the interval is across
-participants), in :func:`markdown_table`'s format.
+intervals). The table has one row per participant, with the episodes played out of
+the mode's episodes (``5 of 8``), and a last row averaging the participants who played
+them all (the mean of their per-participant values; the interval is across them); the
+others are named under the table. A value from one episode (or one participant) has no
+interval: its episodes cell says ``n = 1``. The format is :func:`markdown_table`'s.
 
 >>> rec = {"episode_index": 0, "episode_id": "val-0000", "scene_id": "s", "category": "tv",
 ...        "geodesic_distance": 0.5, "success": True, "stopped": True,
@@ -27,6 +29,7 @@ from torchnav.eval.metrics import METRIC_NAMES, episode_metrics, summarize
 from torchnav.eval.runner import EpisodeRecord, traces
 from torchnav.eval.table import COLUMNS, markdown_table
 from torchnav.human.participants import ParticipantStore, list_participants
+from torchnav.human.protocol import Protocol
 
 __all__ = ["episode_metrics_row", "mean_row", "participant_table", "score_records",
            "to_episode_record", "write_tables"]
@@ -34,14 +37,30 @@ __all__ = ["episode_metrics_row", "mean_row", "participant_table", "score_record
 _Z_95 = 1.96
 
 
-def to_episode_record(rec: dict) -> EpisodeRecord:
-    """Rebuild the runner's :class:`EpisodeRecord` from a stored trajectory."""
-    dist = [math.inf if d is None else float(d) for d in rec["distance"]]
-    return EpisodeRecord(
-        int(rec["episode_index"]), str(rec["episode_id"]), str(rec["scene_id"]),
-        str(rec["category"]), float(rec["geodesic_distance"]), bool(rec["success"]),
-        torch.tensor(dist), torch.tensor([float(p) for p in rec["path_length"]]),
-        stopped=bool(rec.get("stopped", False)), wrong_floor=bool(rec.get("wrong_floor", False)))
+def to_episode_record(rec: dict, source: str = "record") -> EpisodeRecord:
+    """Rebuild the runner's :class:`EpisodeRecord` from a stored trajectory.
+
+    A missing or ill-typed field raises ``ValueError`` naming ``source`` and the field.
+    """
+    field = "record"
+    try:
+        field = "distance"
+        dist = [math.inf if d is None else float(d) for d in rec["distance"]]
+        field = "path_length"
+        path = [float(p) for p in rec["path_length"]]
+        if len(dist) != len(path) or not dist:
+            raise ValueError("distance and path_length differ in length or are empty")
+        values = []
+        for field, kind in (("episode_index", int), ("episode_id", str), ("scene_id", str),
+                            ("category", str), ("geodesic_distance", float),
+                            ("success", bool)):
+            values.append(kind(rec[field]))
+    except (KeyError, TypeError, ValueError) as e:
+        raise ValueError(f"{source}: damaged trajectory record, field {field!r} ({e!r}); "
+                         "move it aside to score the others") from None
+    return EpisodeRecord(*values, torch.tensor(dist), torch.tensor(path),
+                         stopped=bool(rec.get("stopped", False)),
+                         wrong_floor=bool(rec.get("wrong_floor", False)))
 
 
 def episode_metrics_row(record: EpisodeRecord, max_steps: int = 500) -> dict[str, float]:
@@ -50,17 +69,25 @@ def episode_metrics_row(record: EpisodeRecord, max_steps: int = 500) -> dict[str
     return {k: float(v[0]) for k, v in per.items()}
 
 
-def score_records(records: list[dict], max_steps: int = 500) -> dict[str, float]:
+def score_records(records: list[dict], max_steps: int = 500,
+                  sources: list[str] | None = None) -> dict[str, float]:
     """Summary (SR, SPL, DTS, D-SR, D-SPL, D-DTS, their ``_ci`` and ``episodes``)."""
     if not records:
         raise ValueError("records: no episodes to score")
-    per = episode_metrics(traces([to_episode_record(r) for r in records]),
+    names = sources or [f"record {i}" for i in range(len(records))]
+    per = episode_metrics(traces([to_episode_record(r, n) for r, n in zip(records, names)]),
                           max_steps=max_steps)
     return summarize({k: per[k] for k in METRIC_NAMES})
 
 
+def _without_interval(row: dict) -> dict:
+    """``row`` with its intervals dropped: a single value has none (``n = 1``)."""
+    return {k: v for k, v in row.items() if not k.endswith("_ci")}
+
+
 def mean_row(rows: list[dict], name: str = "mean over participants") -> dict:
-    """Average per-participant summaries; ``_ci`` is 1.96 std / sqrt(P) across them.
+    """Average per-participant summaries; ``_ci`` is 1.96 std / sqrt(P) across them
+    (none for a single participant).
 
     >>> mean_row([{"SR": 1.0, "episodes": 2}, {"SR": 0.5, "episodes": 2}])["SR"]
     0.75
@@ -72,31 +99,61 @@ def mean_row(rows: list[dict], name: str = "mean over participants") -> dict:
             continue
         v = torch.tensor(vals, dtype=torch.float64)
         out[c] = float(v.mean())
-        std = float(v.std(correction=1)) if len(vals) > 1 else 0.0
-        out[f"{c}_ci"] = _Z_95 * std / math.sqrt(len(vals))
+        if len(vals) > 1:
+            out[f"{c}_ci"] = _Z_95 * float(v.std(correction=1)) / math.sqrt(len(vals))
     return out
 
 
 def participant_table(root: str | Path, mode: str = "evaluation",
-                      max_steps: int = 500) -> tuple[str, list[dict]]:
-    """Markdown table and summary rows of every participant with finished episodes."""
+                      protocol: Protocol | None = None) -> tuple[str, list[dict]]:
+    """Markdown table and summary rows of every participant with finished episodes.
+
+    Rows hold ``played`` and ``total`` (episodes of the mode); the mean row averages
+    the participants with ``played == total`` only, and the text names the others.
+    """
+    protocol = protocol or Protocol.load(root)
+    total = len(protocol.episodes) if mode == "evaluation" else protocol.practice_episodes
     rows = []
     for pid in list_participants(root, mode):
-        records = ParticipantStore(root, mode, pid).records()
-        if records:
-            rows.append(dict(score_records(records, max_steps), name=pid))
+        store = ParticipantStore(root, mode, pid)
+        keys = sorted(store.played(), key=lambda k: int(k[1:]))
+        if keys:
+            records = [store.record(k) for k in keys]
+            row = dict(score_records(records, protocol.max_steps,
+                                     [str(store.dir / f"{k}.json") for k in keys]), name=pid)
+            rows.append(dict(row, played=len(keys), total=total))
     if not rows:
         return "(no finished episodes)", []
-    all_rows = rows + ([mean_row(rows)] if len(rows) > 1 else [])
-    return markdown_table(all_rows), all_rows
+    done = [r for r in rows if r["played"] >= total]
+    shown = [dict(_without_interval(r) if r["played"] == 1 else r,
+                  episodes=f"{r['played']} of {total}" + (" (n = 1)" if r["played"] == 1
+                                                           else "")) for r in rows]
+    notes = []
+    if len(rows) > 1 and done:
+        mean = mean_row(done, f"mean over participants who played all {total}")
+        if len(done) == 1:
+            mean["episodes"] = f"{mean['episodes']} (n = 1 participant)"
+        shown.append(mean)
+        rows.append(mean)
+    elif len(rows) > 1:
+        notes.append(f"No mean: no participant has played all {total} episodes yet.")
+    left = [f"{r['name']} ({r['played']} of {total})" for r in rows
+            if "played" in r and r["played"] < total]
+    if left and done:
+        notes.append("Not in the mean (not finished): " + ", ".join(left) + ".")
+    return "\n\n".join([markdown_table(shown), *notes]), rows
 
 
-def write_tables(root: str | Path, max_steps: int = 500) -> str:
-    """Write ``<mode>_summary.md`` / ``.json`` under ``root`` for both modes; return them."""
+def write_tables(root: str | Path) -> str:
+    """Write ``<mode>_summary.md`` / ``.json`` under ``root`` for both modes; return them.
+
+    Reads the study's ``protocol.json``; a damaged record raises ``ValueError`` naming it.
+    """
     root = Path(root)
+    protocol = Protocol.load(root)
     out = []
     for mode in ("evaluation", "practice"):
-        table, rows = participant_table(root, mode, max_steps)
+        table, rows = participant_table(root, mode, protocol)
         if rows:
             (root / f"{mode}_summary.md").write_text(table + "\n")
             (root / f"{mode}_summary.json").write_text(json.dumps(rows, indent=1))

@@ -85,11 +85,18 @@ def select_subset(success: Mapping[int, bool], size: int, *,
     wins = sorted(i for i, s in success.items() if bool(s))
     losses = sorted(i for i, s in success.items() if not bool(s))
     rate = len(wins) / n
-    k = math.floor(size * rate + 0.5)  # <= len(wins) and size - k <= len(losses)
-    if abs(k / size - rate) > tolerance + 1e-12:  # 16/25 - 0.62 is 0.02000000000000002
+    def closest(m: int) -> int:  # successes in a subset of m: <= len(wins), m - k <= losses
+        return math.floor(m * rate + 0.5)
+
+    def fits(m: int) -> bool:  # 16/25 - 0.62 is 0.02000000000000002
+        return abs(closest(m) / m - rate) <= tolerance + 1e-12
+
+    k = closest(size)
+    if not fits(size):
+        near = sorted((m for m in range(1, n + 1) if fits(m)), key=lambda m: abs(m - size))
         raise ValueError(f"size={size}: the closest subset SR is {k / size:.3f} against "
                          f"{rate:.3f} on the split, more than tolerance={tolerance} apart; "
-                         "use a larger size")
+                         f"sizes that fit nearby: {sorted(near[:4])}")
     rng = np.random.default_rng(seed)
     chosen = _spread(wins, groups, rng)[:k] + _spread(losses, groups, rng)[: size - k]
     return sorted(chosen)
