@@ -143,6 +143,9 @@ def screenshot(driver, name: str, scale: float = 0.6) -> None:
         return
     png = np.frombuffer(driver.get_screenshot_as_png(), np.uint8)
     img = cv2.imdecode(png, cv2.IMREAD_COLOR)
+    bottom = driver.execute_script("return Math.max(...[...document.body.children].filter("
+                                   "e => !e.hidden).map(e => e.getBoundingClientRect().bottom))")
+    img = img[: min(img.shape[0], int(bottom) + 16)]  # the page, not the empty window below
     img = cv2.resize(img, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
     cv2.imwrite(os.path.join(folder, f"{name}.png"), img, [cv2.IMWRITE_PNG_COMPRESSION, 9])
 

@@ -7,8 +7,20 @@ episode as ``docs/human_baseline.png``.
 """
 
 import pytest
-from _human_util import (SHORT_EPISODES, browser, log_in, needs_browser, oracle_actions,
-                         press_stop, screenshot, serve, stop, text, url, wait_for)
+from _human_util import (
+    SHORT_EPISODES,
+    browser,
+    log_in,
+    needs_browser,
+    oracle_actions,
+    press_stop,
+    screenshot,
+    serve,
+    stop,
+    text,
+    url,
+    wait_for,
+)
 
 from torchnav.eval.metrics import episode_metrics
 from torchnav.eval.runner import run_episodes, traces

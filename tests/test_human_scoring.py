@@ -33,7 +33,7 @@ def root(tmp_path):
               "dee": [False, True]}
     for pid, outcomes in played.items():
         store = ParticipantStore(tmp_path, "evaluation", pid)
-        for index, ok in zip(EPISODES, outcomes):
+        for index, ok in zip(EPISODES, outcomes, strict=False):
             store.write_record(f"e{index}", record(index, ok, 0.0 if ok else 1.5))
     return tmp_path
 

@@ -38,8 +38,12 @@ def test_subset_spreads_over_groups():
 
 def test_subset_refusals():
     success = {i: i < 3 for i in range(10)}  # SR 0.3: 5 episodes give 0.2 or 0.4
-    with pytest.raises(ValueError, match="larger size"):
+    with pytest.raises(ValueError, match=r"sizes that fit nearby: \[7, 10\]"):
         select_subset(success, 5)
+    # the hint names smaller sizes too where they fit (9 does not, 7 does: 2/7 = 0.286)
+    with pytest.raises(ValueError, match=r"sizes that fit nearby: \[7, 10\]"):
+        select_subset(success, 9)
+    assert len(select_subset(success, 7)) == 7
     with pytest.raises(ValueError, match="size"):
         select_subset(success, 11)
     with pytest.raises(ValueError, match="size"):

@@ -34,8 +34,13 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 
 from torchnav.human.game import FORWARD_M, SUCCESS_M, TURN_DEG, HumanEpisode
-from torchnav.human.participants import (MODES, ParticipantStore, normalize_participant_id,
-                                         register_participants, registered_participants)
+from torchnav.human.participants import (
+    MODES,
+    ParticipantStore,
+    normalize_participant_id,
+    register_participants,
+    registered_participants,
+)
 from torchnav.human.protocol import Protocol
 from torchnav.human.scoring import episode_metrics_row
 from torchnav.sim.camera import Camera
@@ -210,8 +215,9 @@ class HumanBaselineApp:
                     "spelling, or ask the experimenter to register it")
         done = len(self._done(ParticipantStore(self.root, "practice", pid), "practice"))
         if done < self.protocol.practice_min:
-            return (f"finish at least {self.protocol.practice_min} practice episodes before "
-                    f"the evaluation ({done} done)")
+            need = self.protocol.practice_min
+            return (f"finish at least {need} practice episode{'s' * (need != 1)} before the "
+                    f"evaluation ({done} done)")
         return None
 
     def _parse(self, body: dict) -> ParticipantStore:

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 __all__ = ["PAGE", "QUEUE_MAX"]
 
-QUEUE_MAX = 8  # key presses waiting for the server, at most
+QUEUE_MAX = 20  # key presses waiting for the server, at most (2-3 s of fast tapping)
 
 PAGE = """<!doctype html>
 <html lang="en"><head><meta charset="utf-8">
@@ -96,9 +96,9 @@ PAGE = """<!doctype html>
  </ul>
  <h2>Practice, then evaluation</h2>
  <ul>
-  <li>Practice first: at least <b><span class="r-pmin"></span> episodes</b>. After each
+  <li>Practice first: at least <b class="r-pmin"></b>. After each
    you see whether it was a success.</li>
-  <li>Then the evaluation: <b><span class="r-eval"></span> episodes</b>, each played
+  <li>Then the evaluation: <b class="r-eval"></b>, each played
    <b>once</b>, with no retry and no result shown. Closing the browser is safe: you
    continue where you stopped.</li>
  </ul>
@@ -142,7 +142,7 @@ PAGE = """<!doctype html>
 "use strict";
 const $ = id => document.getElementById(id);
 const QUEUE_MAX = %(queue_max)d;
-let S = null, who = null, queue = [], sending = false, confirming = false;
+let S = null, who = null, queue = [], sending = false, confirming = false, refused = 0;
 const KEYS = {w: 1, W: 1, ArrowUp: 1, a: 2, A: 2, ArrowLeft: 2, d: 3, D: 3, ArrowRight: 3,
               " ": 0};
 const plural = (n, word) => n + " " + word + (n === 1 ? "" : "s");
@@ -172,17 +172,18 @@ function failed(e) {
   $("retry").hidden = e.status !== 0;
 }
 function showQueue() {
-  document.body.dataset.queue = queue.length;
-  $("queue").textContent = queue.length ? plural(queue.length, "key press") + " waiting"
-    : "";
+  document.body.dataset.queue = queue.length; document.body.dataset.refused = refused;
+  $("queue").textContent = (queue.length ? plural(queue.length, "key press") + " waiting"
+    : "") + (refused ? (queue.length ? "; " : "") + plural(refused, "key press")
+    + " not taken (too many waiting)" : "");
 }
 // ---------------------------------------------------------------- participant
 function rules(p) {
   const fill = (cls, v) => document.querySelectorAll(cls).forEach(e => e.textContent = v);
   fill(".r-success", p.rules.success_m); fill(".r-max", p.rules.max_steps);
   fill(".r-forward", p.rules.forward_m); fill(".r-turn", p.rules.turn_deg);
-  fill(".r-queue", QUEUE_MAX); fill(".r-pmin", p.practice_min);
-  fill(".r-eval", p.evaluation[1]);
+  fill(".r-queue", QUEUE_MAX); fill(".r-pmin", plural(p.practice_min, "episode"));
+  fill(".r-eval", plural(p.evaluation[1], "episode"));
 }
 function instructions(p) {
   rules(p); screen("instructions"); state("instructions");
@@ -253,7 +254,8 @@ function show(s) {
       const r = s.result;
       say("feedback", (r.success ? "Success! " : "Not a success: ")
         + (r.success ? "" : r.steps >= s.max_steps ? "the step limit was reached. "
-           : "you stopped " + r.dts + " m from the success region. ") + "SPL " + r.spl + ", " + plural(r.steps, "step") + ", "
+           : "you stopped " + r.dts + " m from the success region. ") + "SPL " + r.spl
+        + ", " + plural(r.steps, "step") + ", "
         + plural(r.collisions, "blocked move") + "." + (s.progress[0] >= s.practice_min
            ? " You may go on to the evaluation or practise more." : " " + plural(
              s.practice_min - s.progress[0], "more practice episode") + " before the "
@@ -267,7 +269,7 @@ function show(s) {
   else say("feedback", "");
 }
 async function play(mode) {
-  queue = []; showQueue(); closeConfirm();
+  queue = []; refused = 0; showQueue(); closeConfirm();
   try {
     show(await post("/api/episode", Object.assign({mode}, who)));
     say("msg", ""); $("retry").hidden = true;
@@ -300,6 +302,7 @@ function press(action) {
   if (action === 0) { if (confirming) confirmStop(); else openConfirm(); return; }
   if (confirming) closeConfirm();
   if (queue.length >= QUEUE_MAX) {
+    refused += 1; showQueue();
     say("feedback", "Too many key presses waiting: this one was not taken. Wait for the robot"
       + " to catch up.", "warn");
     return;

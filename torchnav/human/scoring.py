@@ -75,8 +75,8 @@ def score_records(records: list[dict], max_steps: int = 500,
     if not records:
         raise ValueError("records: no episodes to score")
     names = sources or [f"record {i}" for i in range(len(records))]
-    per = episode_metrics(traces([to_episode_record(r, n) for r, n in zip(records, names)]),
-                          max_steps=max_steps)
+    rebuilt = [to_episode_record(r, n) for r, n in zip(records, names, strict=True)]
+    per = episode_metrics(traces(rebuilt), max_steps=max_steps)
     return summarize({k: per[k] for k in METRIC_NAMES})
 
 
