@@ -342,7 +342,8 @@ document.addEventListener("keydown", e => {
     e.preventDefault(); $("next").click();
   }
 });
-const saved = localStorage.getItem("torchnav-human");
+let saved = localStorage.getItem("torchnav-human");
+if (saved && saved.startsWith("{")) saved = JSON.parse(saved).participant;  // older pages
 if (saved) { $("pid").value = saved; enter(saved); }
 </script>
 </body></html>
