@@ -1,6 +1,14 @@
 """The study's flow over HTTP: ids normalised, practice before evaluation, registered ids,
 collisions shown and recorded, idle envs released."""
 
+import os
+import re
+import signal
+import subprocess
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+
 import pytest
 from _human_util import SHORT_EPISODES, forwards_to_first_collision, post, serve, stop
 
@@ -125,3 +133,29 @@ def test_idle_envs_are_released_and_rebuilt_exactly(tmp_path, store):
     assert app.release_idle() == 2 and not app._games
     with app.lock:  # a request in progress: the sweep waits for the next call
         assert app.release_idle() == 0
+
+
+def test_serve_registers_participants_and_ends_on_sigterm(tmp_path):
+
+    recipe = Path(__file__).resolve().parents[1] / "recipes" / "human_baseline.py"
+    results = tmp_path / "results"
+    proc = subprocess.Popen(
+        [sys.executable, str(recipe), "serve", "--split", "val_mini", "--episodes",
+         ",".join(map(str, EVAL)), "--results", str(results), "--participants", "P01, p02",
+         "--practice-episodes", "1", "--practice-min", "0", "--port", "0"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env={**os.environ, "OMP_NUM_THREADS": "1"})
+    try:
+        line = proc.stdout.readline()
+        assert "evaluation open to 2 registered ids after 0 practice episodes" in line, line
+        port = int(re.search(r"http://127\.0\.0\.1:(\d+)/", line).group(1))
+        at = SimpleNamespace(server_address=("127.0.0.1", port))  # what post() reads
+        assert post(at, "/api/episode", {"participant": "p01", "mode": "evaluation"})[0] == 200
+        status, err = post(at, "/api/episode", {"participant": "p03", "mode": "evaluation"})
+        assert status == 403 and "not registered" in err["error"]
+        proc.send_signal(signal.SIGTERM)
+        out, _ = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0 and "## evaluation" in out
+    assert registered_participants(results) == {"p01", "p02"}

@@ -274,8 +274,8 @@ async function play(mode) {
     show(await post("/api/episode", Object.assign({mode}, who)));
     say("msg", ""); $("retry").hidden = true;
   } catch (e) {
+    if (e.status === 403) await refresh();  // the instructions say what is missing
     failed(e);
-    if (e.status === 403) refresh();
   }
 }
 async function pump() {
