@@ -1,0 +1,136 @@
+# Table 1 of the seed paper: perception (detector x map size x augmentation) for the Corner
+# (C) and Frontier (F) goal policies. Our detectors for the paper's: ground truth (an upper
+# bound the paper has no row for); `learned` trained on domain A frames (in-domain, the
+# FT-MRCNN analogue, outputs/detector_A.pt) and on domain B run on A (off-domain, the
+# off-the-shelf MRCNN analogue, outputs/detector_B.pt); torchvision Mask R-CNN with a
+# fine-tuned (outputs/maskrcnn_A.pt) or COCO checkpoint (outputs/maskrcnn_coco.pt); the
+# noisy error model at its default rates and at several miss rates (the dose-response; no
+# anchor in the paper). RedNet, RF-DETR and YOLO11 have no row here yet. Rows whose
+# checkpoint is missing show as such in `status=true` and are skipped.
+# The reference is ground truth at 480 aug. (the paper's is FT-MRCNN, which needs a trained
+# checkpoint); each policy's rows are compared with that policy's reference.
+title: "Table 1: perception (detector x map size x augmentation)"
+paper_table: "1"
+reference: c_gt_480_aug
+rows:
+  c_gt_480_aug:
+    label: "C gt 480 aug."
+    eval: [policy=corner, detector=gt, mapping=m480, mapping.augment=true]
+  c_gt_240_aug:
+    label: "C gt 240 aug."
+    eval: [policy=corner, detector=gt, mapping=m240, mapping.augment=true]
+  c_gt_480:
+    label: "C gt 480"
+    eval: [policy=corner, detector=gt, mapping=m480, mapping.augment=false]
+  c_noisy_480_aug:
+    label: "C noisy (default rates) 480 aug."
+    eval: [policy=corner, detector=noisy, mapping=m480, mapping.augment=true]
+  c_noisy_miss005_480_aug:
+    label: "C noisy miss 0.05 480 aug."
+    eval: [policy=corner, detector=noisy, +detector.options.noise.miss_rate=0.05, mapping=m480, mapping.augment=true]
+    blocked: "NoisyDetector takes a NoiseModel, not the config's options dict (torchnav/perception/noisy_detector.py); its rates cannot be set from a config yet"
+  c_noisy_miss02_480_aug:
+    label: "C noisy miss 0.2 480 aug."
+    eval: [policy=corner, detector=noisy, +detector.options.noise.miss_rate=0.2, mapping=m480, mapping.augment=true]
+    blocked: "NoisyDetector takes a NoiseModel, not the config's options dict (torchnav/perception/noisy_detector.py); its rates cannot be set from a config yet"
+  c_noisy_miss04_480_aug:
+    label: "C noisy miss 0.4 480 aug."
+    eval: [policy=corner, detector=noisy, +detector.options.noise.miss_rate=0.4, mapping=m480, mapping.augment=true]
+    blocked: "NoisyDetector takes a NoiseModel, not the config's options dict (torchnav/perception/noisy_detector.py); its rates cannot be set from a config yet"
+  c_learned_a_480_aug:
+    label: "C learned A (in-domain) 480 aug."
+    paper: C FT-MRCNN 480 aug
+    eval: [policy=corner, detector=learned, detector.options.checkpoint=outputs/detector_A.pt, mapping=m480, mapping.augment=true]
+    needs: [outputs/detector_A.pt]
+  c_learned_a_240_aug:
+    label: "C learned A (in-domain) 240 aug."
+    paper: C FT-MRCNN 240 aug
+    eval: [policy=corner, detector=learned, detector.options.checkpoint=outputs/detector_A.pt, mapping=m240, mapping.augment=true]
+    needs: [outputs/detector_A.pt]
+  c_learned_a_480:
+    label: "C learned A (in-domain) 480"
+    paper: C FT-MRCNN 480 no aug
+    eval: [policy=corner, detector=learned, detector.options.checkpoint=outputs/detector_A.pt, mapping=m480, mapping.augment=false]
+    needs: [outputs/detector_A.pt]
+  c_learned_b_480_aug:
+    label: "C learned B (off-domain) 480 aug."
+    paper: C MRCNN 480 aug
+    eval: [policy=corner, detector=learned, detector.options.checkpoint=outputs/detector_B.pt, mapping=m480, mapping.augment=true]
+    needs: [outputs/detector_B.pt]
+  c_maskrcnn_a_480_aug:
+    label: "C Mask R-CNN fine-tuned A 480 aug."
+    paper: C FT-MRCNN 480 aug
+    eval: [policy=corner, detector=maskrcnn, detector.options.checkpoint=outputs/maskrcnn_A.pt, mapping=m480, mapping.augment=true]
+    needs: [outputs/maskrcnn_A.pt]
+  c_maskrcnn_coco_480_aug:
+    label: "C Mask R-CNN COCO 480 aug."
+    paper: C MRCNN 480 aug
+    eval: [policy=corner, detector=maskrcnn, detector.options.checkpoint=outputs/maskrcnn_coco.pt, mapping=m480, mapping.augment=true]
+    needs: [outputs/maskrcnn_coco.pt]
+  f_gt_480_aug:
+    label: "F gt 480 aug."
+    eval: [policy=frontier, detector=gt, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+  f_gt_240_aug:
+    label: "F gt 240 aug."
+    eval: [policy=frontier, detector=gt, mapping=m240, mapping.augment=true]
+    vs: f_gt_480_aug
+  f_gt_480:
+    label: "F gt 480"
+    eval: [policy=frontier, detector=gt, mapping=m480, mapping.augment=false]
+    vs: f_gt_480_aug
+  f_noisy_480_aug:
+    label: "F noisy (default rates) 480 aug."
+    eval: [policy=frontier, detector=noisy, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+  f_noisy_miss005_480_aug:
+    label: "F noisy miss 0.05 480 aug."
+    eval: [policy=frontier, detector=noisy, +detector.options.noise.miss_rate=0.05, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+    blocked: "NoisyDetector takes a NoiseModel, not the config's options dict (torchnav/perception/noisy_detector.py); its rates cannot be set from a config yet"
+  f_noisy_miss02_480_aug:
+    label: "F noisy miss 0.2 480 aug."
+    eval: [policy=frontier, detector=noisy, +detector.options.noise.miss_rate=0.2, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+    blocked: "NoisyDetector takes a NoiseModel, not the config's options dict (torchnav/perception/noisy_detector.py); its rates cannot be set from a config yet"
+  f_noisy_miss04_480_aug:
+    label: "F noisy miss 0.4 480 aug."
+    eval: [policy=frontier, detector=noisy, +detector.options.noise.miss_rate=0.4, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+    blocked: "NoisyDetector takes a NoiseModel, not the config's options dict (torchnav/perception/noisy_detector.py); its rates cannot be set from a config yet"
+  f_learned_a_480_aug:
+    label: "F learned A (in-domain) 480 aug."
+    paper: F FT-MRCNN 480 aug
+    eval: [policy=frontier, detector=learned, detector.options.checkpoint=outputs/detector_A.pt, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+    needs: [outputs/detector_A.pt]
+  f_learned_a_240_aug:
+    label: "F learned A (in-domain) 240 aug."
+    paper: F FT-MRCNN 240 aug
+    eval: [policy=frontier, detector=learned, detector.options.checkpoint=outputs/detector_A.pt, mapping=m240, mapping.augment=true]
+    vs: f_gt_480_aug
+    needs: [outputs/detector_A.pt]
+  f_learned_a_480:
+    label: "F learned A (in-domain) 480"
+    paper: F FT-MRCNN 480 no aug
+    eval: [policy=frontier, detector=learned, detector.options.checkpoint=outputs/detector_A.pt, mapping=m480, mapping.augment=false]
+    vs: f_gt_480_aug
+    needs: [outputs/detector_A.pt]
+  f_learned_b_480_aug:
+    label: "F learned B (off-domain) 480 aug."
+    paper: F MRCNN 480 aug
+    eval: [policy=frontier, detector=learned, detector.options.checkpoint=outputs/detector_B.pt, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+    needs: [outputs/detector_B.pt]
+  f_maskrcnn_a_480_aug:
+    label: "F Mask R-CNN fine-tuned A 480 aug."
+    paper: F FT-MRCNN 480 aug
+    eval: [policy=frontier, detector=maskrcnn, detector.options.checkpoint=outputs/maskrcnn_A.pt, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+    needs: [outputs/maskrcnn_A.pt]
+  f_maskrcnn_coco_480_aug:
+    label: "F Mask R-CNN COCO 480 aug."
+    paper: F MRCNN 480 aug
+    eval: [policy=frontier, detector=maskrcnn, detector.options.checkpoint=outputs/maskrcnn_coco.pt, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+    needs: [outputs/maskrcnn_coco.pt]

@@ -1,0 +1,76 @@
+"""Run a table of the seed paper's study end to end and write it (docs/study.md).
+
+    python recipes/study.py table=frontier                  # on the held-out test split
+    python recipes/study.py table=all jobs=4
+    python recipes/study.py table=perception split=val_mini episodes=20   # a quick look
+    python recipes/study.py table=policy status=true        # done / partial / missing per row
+    python recipes/study.py table=all report=true           # rewrite tables from disk
+    python recipes/study.py table=testtime launcher=submitit_slurm \
+        launcher_overrides='[hydra.launcher.partition=gpu]'  # on a cluster
+
+Each row is a job of a hydra multirun (conf/study/recipe/study.yaml; the tables are
+conf/study/table/*.yaml). A killed study started again skips finished rows and resumes
+the unfinished ones. Writes outputs/study/<table>/ and docs/results.md.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import hydra
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+from torchnav.study.launch import check_jobs, launch
+from torchnav.study.plan import StudySettings, study_jobs, study_root
+from torchnav.study.report import write_report
+from torchnav.study.status import study_status
+from torchnav.study.tables import selected_tables
+
+MODES = ("status", "report", "job")  # what the children of a study must not inherit
+
+
+def settings_of(cfg: DictConfig) -> StudySettings:
+    """Return the study settings of the recipe's config."""
+    c = OmegaConf.to_container(cfg, resolve=True)
+    return StudySettings(c["split"], c["episodes"], tuple(c["eval_overrides"]),
+                         tuple(c["train_overrides"]), c["train_frames"],
+                         tuple(c["rl_seeds"]), c["out_root"], c["threads"])
+
+
+@hydra.main(config_path="../conf/study/recipe", config_name="study", version_base=None)
+def main(cfg: DictConfig) -> None:
+    try:
+        tables = selected_tables(cfg.table)
+    except ValueError as e:
+        raise SystemExit(str(e)) from None
+    settings = settings_of(cfg)
+    jobs = study_jobs(settings, tables)
+    if cfg.job is not None:  # one job of the multirun
+        from torchnav.study.jobs import run_job
+        by_name = {j.name: j for j in jobs}
+        if cfg.job not in by_name:
+            raise SystemExit(f"job={cfg.job!r} is not a job of table={cfg.table}")
+        print(run_job(by_name[cfg.job]))
+        return
+    if cfg.status:
+        for s in study_status(settings, tables):
+            print(s.line())
+        return
+    if not cfg.report:
+        try:
+            check_jobs(jobs)
+        except ValueError as e:
+            raise SystemExit(str(e)) from None
+        keep = [o for o in HydraConfig.get().overrides.task if o.split("=")[0] not in MODES]
+        args = (keep, cfg.launcher, cfg.jobs, list(cfg.launcher_overrides))
+        launch([j.name for j in jobs if j.phase == 1], *args)
+        launch([j.name for j in jobs if j.phase == 2], *args)
+    root = study_root(settings)
+    doc = Path(cfg.results_doc) if settings.split is None else root / "results.md"
+    write_report(settings, tables, selected_tables("all"), doc)
+    print(f"wrote {root}/<table>/table.md, {root}/findings.md and {doc}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,122 @@
+"""Write a study's tables, failure analysis, forest plots and judged findings from what
+its run folders hold (rows without results show as such; nothing is recomputed).
+
+Per table, under its folder (:func:`~torchnav.study.plan.table_dir`): ``table.{md,csv,json}``,
+``failures.{md,json}`` (outcome counts per row), ``sankey_<row>.{html,png}`` (reference row
+-> row) and ``forest.png``; under the study's root: ``findings.{md,json}`` and
+``forest.png`` (every table). ``results.md`` gathers them (``docs/results.md`` for the
+tables' own splits).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from torchnav.eval.failures import FAILURE_MODES
+from torchnav.study.findings import findings_markdown, judge_findings, load_findings
+from torchnav.study.forest_plot import forest_entries, forest_plot
+from torchnav.study.outcome_flows import outcome_flows, sankey_html, sankey_png
+from torchnav.study.plan import StudySettings, run_dirs, split_of, study_root, table_dir
+from torchnav.study.row_results import RowData, load_row
+from torchnav.study.status import row_status, split_size
+from torchnav.study.table_writer import table_rows, write_table
+from torchnav.study.tables import Table
+
+
+def table_data(settings: StudySettings, table: Table) -> tuple[dict[str, RowData],
+                                                                dict[str, RowData]]:
+    """Return a table's rows with results: ({row: trained / heuristic}, {row: untrained})."""
+    total = settings.episodes or split_size(split_of(settings, table))
+    rows, init = {}, {}
+    for row in table.rows.values():
+        data = load_row(run_dirs(settings, table, row), total)
+        if data is not None:
+            rows[row.name] = data
+        if row.is_rl:
+            start = load_row(run_dirs(settings, table, row, init=True), total)
+            if start is not None:
+                init[row.name] = start
+    return rows, init
+
+
+def rule_of(settings: StudySettings, table: Table) -> str:
+    """Return the success and SPL rules the table's stored runs were evaluated under."""
+    rules = set()
+    for row in table.rows.values():
+        for d in run_dirs(settings, table, row):
+            if (d / "config.json").exists():
+                e = json.loads((d / "config.json").read_text())["eval"]
+                rules.add(f"eval.success_rule={e['success_rule']}, "
+                          f"eval.spl_distance={e['spl_distance']}")
+    split = split_of(settings, table)
+    return (f"Split `{split}`; " + ("; ".join(sorted(rules)) if rules else "no runs yet"))
+
+
+def failures_markdown(table: Table, rows: dict[str, RowData]) -> str:
+    """Return the outcome counts (all seeds) per row with results, as markdown."""
+    counts = {n: d.failures() for n, d in rows.items()}
+    modes = [m for m in FAILURE_MODES if any(m in c for c in counts.values())]
+    lines = [f"#### Failure breakdown: {table.title}", "",
+             "| row | " + " | ".join(modes) + " |", "|" + "---|" * (len(modes) + 1)]
+    for n, c in counts.items():
+        total = sum(c.values())
+        lines.append(f"| {table.rows[n].label} | " + " | ".join(
+            f"{c.get(m, 0)} ({100 * c.get(m, 0) / total:.0f} %)" for m in modes) + " |")
+    return "\n".join(lines)
+
+
+def write_table_report(settings: StudySettings, table: Table) -> tuple[list[dict], str,
+                                                                        dict[str, RowData]]:
+    """Write one table's files; return its row dicts, its markdown and its row data."""
+    out = table_dir(settings, table)
+    rows, init = table_data(settings, table)
+    states = {r.name: row_status(settings, table, r).state for r in table.rows.values()}
+    entries = table_rows(table, rows, init, states)
+    md = write_table(table, entries, rule_of(settings, table), out)
+    if rows:
+        fmd = failures_markdown(table, rows)
+        (out / "failures.md").write_text(fmd + "\n")
+        (out / "failures.json").write_text(json.dumps({n: d.failures() for n, d in rows.items()},
+                                                      indent=1))
+        md += "\n\n" + fmd
+        for name, data in rows.items():
+            ref = table.reference_of(table.rows[name])
+            if name != ref and ref in rows:
+                flows = outcome_flows(rows[ref].runs[0], data.runs[0])
+                sankey_html(flows, (ref, name), out / f"sankey_{name}.html")
+                sankey_png(flows, (ref, name), out / f"sankey_{name}.png")
+    forest_plot(forest_entries(entries), out / "forest.png")
+    return entries, md, rows
+
+
+def write_report(settings: StudySettings, tables: list[Table], all_tables: list[Table],
+                 results_doc: Path | None) -> str:
+    """Write the reports of ``tables`` and the findings judged on every table's results;
+    return the markdown of the findings and of every table written so far (also written to
+    ``results_doc`` when given)."""
+    entries, data = [], {}
+    for table in tables:
+        entries += write_table_report(settings, table)[0]
+    for table in all_tables:  # findings compare rows across tables
+        rows, _ = table_data(settings, table)
+        data.update({f"{table.name}/{n}": d for n, d in rows.items()})
+    root = study_root(settings)
+    root.mkdir(parents=True, exist_ok=True)
+    judged = judge_findings(load_findings(), data)
+    fmd = findings_markdown(judged)
+    (root / "findings.md").write_text(fmd + "\n")
+    (root / "findings.json").write_text(json.dumps(judged, indent=1))
+    forest_plot(forest_entries(entries), root / "forest.png")
+    parts = []
+    for table in all_tables:
+        out = table_dir(settings, table)
+        parts += [(out / f).read_text().strip() for f in ("table.md", "failures.md")
+                  if (out / f).exists()]
+    doc = "\n\n".join(["## Findings, judged", fmd, "## Tables", *parts])
+    if results_doc is not None:
+        results_doc.parent.mkdir(parents=True, exist_ok=True)
+        results_doc.write_text(
+            "# Results of the study\n\n<!-- generated by `python recipes/study.py table=all "
+            f"report=true` from {root}/; do not edit by hand -->\n\n" + doc + "\n")
+    return doc

@@ -1,0 +1,94 @@
+"""Where a study stands: each row done / partial / missing with its episode counts.
+
+A row is ``done`` when every run folder holds all the episodes asked for (and, for an RL
+row, its training reached the budget), ``missing`` when nothing of it is on disk, and
+``partial`` between; a row that cannot run says why (``blocked: ...`` or ``needs
+checkpoint ... (missing)``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from torchnav.eval.results_store import stored_records
+from torchnav.policy.checkpoint import read_checkpoint
+from torchnav.sim.episodes import load_split, read_split
+from torchnav.study.plan import (StudySettings, row_blocker, run_dirs, split_of, train_dir,
+                                 train_frames)
+from torchnav.study.tables import Row, Table
+
+
+@dataclass(frozen=True)
+class RowStatus:
+    """A row's state, its runs' episode counts (of ``total`` each) and its training."""
+
+    table: str
+    row: str
+    state: str  # done | partial | missing | blocked: ... | needs checkpoint ...
+    episodes: tuple[int, ...]
+    total: int
+    training: str = ""
+
+    def line(self) -> str:
+        """Return the row's status line."""
+        counts = "/".join(map(str, self.episodes)) or "-"
+        train = f", training {self.training}" if self.training else ""
+        return f"{self.table:>12} {self.row:<28} {self.state:<8} episodes {counts} of {self.total}{train}"
+
+
+def split_size(split: str) -> int:
+    """Return the number of episodes of a split name or episode file."""
+    return len((read_split(split) if split.endswith(".json.gz") else load_split(split)).episodes)
+
+
+def stored_count(run_dir: Path, total: int) -> int:
+    """Return how many of episodes 0..total-1 a run folder holds."""
+    path = Path(run_dir) / "episodes.jsonl"
+    if not path.exists():
+        return 0
+    records, _, _ = stored_records(path.read_text())
+    return sum(i < total for i in records)
+
+
+def training_progress(directory: Path, frames: int) -> tuple[int, int]:
+    """Return (iterations done, iterations of a budget of ``frames``) of a training folder
+    ((0, 0) before it is started)."""
+    cfg_path, ckpt = directory / "config.json", directory / "checkpoint.pt"
+    if not cfg_path.exists():
+        return 0, 0
+    t = json.loads(cfg_path.read_text())["train"]
+    need = math.ceil(frames / (t["num_envs"] * t["horizon"]))
+    done = read_checkpoint(ckpt)["iteration"] if ckpt.exists() else 0
+    return done, need
+
+
+def row_status(settings: StudySettings, table: Table, row: Row) -> RowStatus:
+    """Return the :class:`RowStatus` of one row."""
+    split = split_of(settings, table)
+    total = settings.episodes or split_size(split)
+    blocker = row_blocker(row)
+    if blocker:
+        return RowStatus(table.name, row.name, blocker, (), total)
+    dirs = run_dirs(settings, table, row) + (run_dirs(settings, table, row, True) if row.is_rl else [])
+    counts = tuple(stored_count(d, total) for d in dirs)
+    training, trained = "", True
+    if row.is_rl:
+        done, need = training_progress(train_dir(settings, row, train_frames(settings, table)),
+                                       train_frames(settings, table))
+        training = f"{done}/{need or '?'} iterations"
+        trained = bool(need) and done >= need
+    if all(c == total for c in counts) and trained:
+        state = "done"
+    elif any(counts) or (row.is_rl and done):
+        state = "partial"
+    else:
+        state = "missing"
+    return RowStatus(table.name, row.name, state, counts, total, training)
+
+
+def study_status(settings: StudySettings, tables: list[Table]) -> list[RowStatus]:
+    """Return the status of every row of ``tables``."""
+    return [row_status(settings, t, r) for t in tables for r in t.rows.values()]

@@ -1,0 +1,125 @@
+"""A study table as the paper prints it, from its rows' results: markdown, CSV and JSON.
+
+Per row: SR, SPL, DTS, D-SR, D-SPL, D-DTS with their 95 % half-widths over episodes and
+resampling houses and the paper's figure beside each; the paired difference in SR and
+SPL to the row's reference row over their shared episodes, with its sign test; and, for
+an RL row, its learning check (trained minus untrained start, paired, SR). SR, SPL,
+D-SR and D-SPL are printed in percent like the paper, DTS and D-DTS in metres.
+
+>>> cell(0.5, 0.25, None, 83.8, percent=True)
+'50.0 ±25.0 [83.8]'
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+from torchnav.eval.metrics import METRIC_NAMES
+from torchnav.study.paper_values import paper_value
+from torchnav.study.row_results import RowData, contrast
+from torchnav.study.tables import Table
+
+COLUMNS = tuple(METRIC_NAMES.values())  # SR, SPL, DTS, D-SR, D-SPL, D-DTS
+PERCENT = ("SR", "SPL", "D-SR", "D-SPL")
+
+
+def cell(value: float, ci: float | None, ci_house: float | None, paper: float | None,
+         percent: bool) -> str:
+    """Return ``value ±ci/ci_house [paper]`` (percent for a rate)."""
+    s = 100.0 if percent else 1.0
+    digits = 1 if percent else 3
+    out = f"{value * s:.{digits}f}"
+    if ci is not None:
+        out += f" ±{ci * s:.{digits}f}" + (f"/{ci_house * s:.{digits}f}" if ci_house is not None else "")
+    return out + (f" [{paper:g}]" if paper is not None else "")
+
+
+def _paired(terms, key: str) -> dict:
+    d = contrast(terms, key)
+    return {"mean": d["mean"], "ci": d["ci"], "ci_house": d.get("ci_house"), "p": d["p"],
+            "won": d["won"], "lost": d["lost"], "episodes": d["episodes"]}
+
+
+def table_rows(table: Table, rows: dict[str, RowData], init: dict[str, RowData],
+               states: dict[str, str]) -> list[dict]:
+    """Return one dict per row of ``table`` (its figures where it has results)."""
+    out = []
+    for row in table.rows.values():
+        r = {"table": table.name, "row": row.name, "label": row.label, "paper_row": row.paper,
+             "state": states.get(row.name, ""), "reference": table.reference_of(row)}
+        for c in COLUMNS:
+            r[f"paper_{c}"] = paper_value(table.paper_table, row.paper, c)
+        data = rows.get(row.name)
+        if data is not None:
+            r["episodes"] = len(data.episodes)
+            r.update(data.summary())
+            ref = rows.get(r["reference"])
+            if ref is not None and row.name != r["reference"]:
+                for c in ("SR", "SPL"):
+                    key = {"SR": "success", "SPL": "spl"}[c]
+                    r[f"vs_ref_{c}"] = _paired([(1.0, data), (-1.0, ref)], key)
+            if row.name in init:
+                r["learning_SR"] = _paired([(1.0, data), (-1.0, init[row.name])], "success")
+        out.append(r)
+    return out
+
+
+def _diff(d: dict | None) -> str:
+    if not d:
+        return "-"
+    house = f"/{100 * d['ci_house']:.1f}" if d.get("ci_house") is not None else ""
+    return f"{100 * d['mean']:+.1f} ±{100 * d['ci']:.1f}{house} (p {d['p']})"
+
+
+def table_markdown(table: Table, rows: list[dict], rule: str) -> str:
+    """Return the markdown of a table's rows (from :func:`table_rows`)."""
+    head = ["row", "state", "episodes", *COLUMNS, "ΔSR vs ref", "ΔSPL vs ref", "learned ΔSR"]
+    lines = [f"### {table.title}", "",
+             f"{rule}. Cells: ours ±95 % half-width over episodes/resampling houses "
+             "[the paper's figure]; SR, SPL, D-SR, D-SPL in %, DTS, D-DTS in m. Δ: paired "
+             "difference over shared episodes, sign-test p; learned ΔSR: trained minus its "
+             f"untrained start. Reference: `{table.reference}`.", "",
+             "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        cells = [r["label"], r["state"], str(r.get("episodes", 0))]
+        for c in COLUMNS:
+            if c in r:
+                cells.append(cell(r[c], r.get(f"{c}_ci"), r.get(f"{c}_ci_house"),
+                                  r[f"paper_{c}"], c in PERCENT))
+            else:
+                p = r[f"paper_{c}"]
+                cells.append("-" + (f" [{p:g}]" if p is not None else ""))
+        cells += [_diff(r.get("vs_ref_SR")), _diff(r.get("vs_ref_SPL")),
+                  _diff(r.get("learning_SR"))]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def flat(r: dict) -> dict:
+    """Return a row dict with nested paired results flattened (``vs_ref_SR_mean`` ...)."""
+    out = {}
+    for k, v in r.items():
+        if isinstance(v, dict):
+            out.update({f"{k}_{kk}": vv for kk, vv in v.items()})
+        else:
+            out[k] = v
+    return out
+
+
+def write_table(table: Table, rows: list[dict], rule: str, out_dir: Path) -> str:
+    """Write ``table.md``, ``table.csv`` and ``table.json`` into ``out_dir``; return the
+    markdown."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    md = table_markdown(table, rows, rule)
+    (out_dir / "table.md").write_text(md + "\n")
+    (out_dir / "table.json").write_text(json.dumps({"table": table.name, "title": table.title,
+                                                    "rule": rule, "rows": rows}, indent=1))
+    flats = [flat(r) for r in rows]
+    names = list(dict.fromkeys(k for f in flats for k in f))
+    with open(out_dir / "table.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=names)
+        w.writeheader()
+        w.writerows(flats)
+    return md

@@ -1,0 +1,127 @@
+"""The study's tables: one YAML file per table of the seed paper in ``conf/study/table/``.
+
+A table file holds ``title``, ``paper_table`` (its key in ``conf/study/paper_values.yaml``),
+``reference`` (the row every other row is compared with), optionally ``split`` (a split
+the table always runs on, e.g. ``multifloor_val``) and ``train_frames`` (the PPO budget
+of its RL rows), and ``rows``: name -> row. A row holds ``eval`` (overrides of
+``recipes/evaluate.py``) and, for a trained policy, ``train`` (overrides of
+``recipes/train_ppo.py``); optionally ``label``, ``paper`` (its row in the paper's
+table), ``vs`` (another reference row), ``needs`` (files it needs, e.g. a detector
+checkpoint) and ``blocked`` (why it cannot run yet). A user adds a row by adding an entry.
+
+>>> t = load_table("frontier")
+>>> t.reference, list(t.rows)[:2], t.rows["nearest"].eval[0]
+('default', ['default', 'nearest'], 'policy=frontier_nearest')
+>>> load_table("frontiers")  # doctest: +ELLIPSIS
+Traceback (most recent call last):
+...
+ValueError: table='frontiers'; allowed: [...] or 'all'; did you mean 'frontier'?
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass
+from pathlib import Path
+
+from omegaconf import OmegaConf
+
+TABLE_DIR = Path(__file__).resolve().parents[2] / "conf" / "study" / "table"
+TABLE_FIELDS = ("title", "paper_table", "reference", "split", "train_frames", "rows")
+ROW_FIELDS = ("label", "paper", "eval", "train", "vs", "needs", "blocked")
+
+
+@dataclass(frozen=True)
+class Row:
+    """One row of a table: an evaluation, after a training for a trained policy."""
+
+    name: str
+    eval: tuple[str, ...]
+    train: tuple[str, ...] | None = None
+    label: str = ""
+    paper: str | None = None
+    vs: str | None = None
+    needs: tuple[str, ...] = ()
+    blocked: str | None = None
+
+    @property
+    def is_rl(self) -> bool:
+        """Whether the row evaluates a policy it trains first."""
+        return self.train is not None
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table of the study: its rows and the row each is compared with."""
+
+    name: str
+    title: str
+    paper_table: str | None
+    reference: str
+    rows: dict[str, Row]
+    split: str | None = None
+    train_frames: int = 2000
+
+    def reference_of(self, row: Row) -> str:
+        """Return the name of the row ``row`` is compared with."""
+        return row.vs or self.reference
+
+
+def table_names(directory: Path = TABLE_DIR) -> list[str]:
+    """Return the names of the table files in ``directory``, sorted."""
+    return sorted(p.stem for p in directory.glob("*.yaml"))
+
+
+def _unknown(where: str, keys: list[str], allowed: tuple[str, ...]) -> None:
+    bad = [k for k in keys if k not in allowed]
+    if bad:
+        raise ValueError(f"{where}: unknown field {bad[0]!r}; allowed: {list(allowed)}")
+
+
+def _strings(where: str, value: object) -> tuple[str, ...]:
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise ValueError(f"{where} must be a list of override strings, got {value!r}")
+    return tuple(value)
+
+
+def parse_table(name: str, doc: dict) -> Table:
+    """Return the :class:`Table` of a table file's content (a dict), checking its fields."""
+    _unknown(f"table {name}", list(doc), TABLE_FIELDS)
+    rows = {}
+    for row_name, r in (doc.get("rows") or {}).items():
+        where = f"table {name}, row {row_name}"
+        if not isinstance(r, dict) or "eval" not in r:
+            raise ValueError(f"{where}: a row is a mapping with at least 'eval' (overrides)")
+        _unknown(where, list(r), ROW_FIELDS)
+        rows[row_name] = Row(
+            row_name, _strings(f"{where}: eval", r["eval"]),
+            None if r.get("train") is None else _strings(f"{where}: train", r["train"]),
+            r.get("label") or row_name, r.get("paper"), r.get("vs"),
+            _strings(f"{where}: needs", r.get("needs") or []), r.get("blocked"))
+    if not rows:
+        raise ValueError(f"table {name}: no rows")
+    reference = doc.get("reference")
+    for row in rows.values():
+        ref = row.vs or reference
+        if ref not in rows:
+            raise ValueError(f"table {name}, row {row.name}: reference row {ref!r} is not a "
+                             f"row; rows: {list(rows)}")
+    return Table(name, doc.get("title", name), doc.get("paper_table"), reference, rows,
+                 doc.get("split"), int(doc.get("train_frames", 2000)))
+
+
+def load_table(name: str, directory: Path = TABLE_DIR) -> Table:
+    """Return the table ``conf/study/table/<name>.yaml``; an unknown name is refused."""
+    names = table_names(directory)
+    if name not in names:
+        near = difflib.get_close_matches(name, names, n=1)
+        hint = f"; did you mean {near[0]!r}?" if near else ""
+        raise ValueError(f"table={name!r}; allowed: {names} or 'all'{hint}")
+    doc = OmegaConf.to_container(OmegaConf.load(directory / f"{name}.yaml"))
+    return parse_table(name, doc)
+
+
+def selected_tables(name: str, directory: Path = TABLE_DIR) -> list[Table]:
+    """Return the tables ``table=<name>`` selects: one, or every table for ``all``."""
+    names = table_names(directory) if name == "all" else [name]
+    return [load_table(n, directory) for n in names]
