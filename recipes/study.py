@@ -25,7 +25,7 @@ from torchnav.study.launch import check_jobs, launch
 from torchnav.study.plan import StudySettings, study_jobs, study_root
 from torchnav.study.report import write_report
 from torchnav.study.status import study_status
-from torchnav.study.tables import selected_tables
+from torchnav.study.tables import TABLE_DIR, selected_tables
 
 MODES = ("status", "report", "job")  # what the children of a study must not inherit
 
@@ -40,8 +40,9 @@ def settings_of(cfg: DictConfig) -> StudySettings:
 
 @hydra.main(config_path="../conf/study/recipe", config_name="study", version_base=None)
 def main(cfg: DictConfig) -> None:
+    table_dir = Path(cfg.table_dir) if cfg.table_dir else TABLE_DIR
     try:
-        tables = selected_tables(cfg.table)
+        tables = selected_tables(cfg.table, table_dir)
     except ValueError as e:
         raise SystemExit(str(e)) from None
     settings = settings_of(cfg)
@@ -68,7 +69,7 @@ def main(cfg: DictConfig) -> None:
         launch([j.name for j in jobs if j.phase == 2], *args)
     root = study_root(settings)
     doc = Path(cfg.results_doc) if settings.split is None else root / "results.md"
-    write_report(settings, tables, selected_tables("all"), doc)
+    write_report(settings, tables, selected_tables("all", table_dir), doc)
     print(f"wrote {root}/<table>/table.md, {root}/findings.md and {doc}")
 
 

@@ -20,7 +20,7 @@ LAYERS = (
     {"eval", "policy"},
     {"viz"},
     {"chains"},
-    {"evaluation", "training", "recipe_config", "human"},
+    {"evaluation", "training", "recipe_config", "human", "study"},
 )
 
 

@@ -18,8 +18,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from torchnav.recipe_config import check_config
-from torchnav.study.nested_compose import nested_config
 from torchnav.sim.house import GENERATOR_VERSION
+from torchnav.study.nested_compose import nested_config
 from torchnav.study.plan import Job
 
 RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "study.py"

@@ -73,7 +73,8 @@ def sankey_png(flows: dict[tuple[str, str], int], names: tuple[str, str], path: 
     fig, ax = plt.subplots(figsize=(7, 4.5))
     t = np.linspace(0, 1, 50)
     ease = 3 * t ** 2 - 2 * t ** 3
-    for (a, b), n in sorted(flows.items(), key=lambda kv: (left.index(kv[0][0]), right.index(kv[0][1]))):
+    order = sorted(flows.items(), key=lambda kv: (left.index(kv[0][0]), right.index(kv[0][1])))
+    for (a, b), n in order:
         y0, y1 = lcur[a], rcur[b]
         lcur[a] += n
         rcur[b] += n

@@ -16,8 +16,14 @@ from pathlib import Path
 from torchnav.eval.results_store import stored_records
 from torchnav.policy.checkpoint import read_checkpoint
 from torchnav.sim.episodes import load_split, read_split
-from torchnav.study.plan import (StudySettings, row_blocker, run_dirs, split_of, train_dir,
-                                 train_frames)
+from torchnav.study.plan import (
+    StudySettings,
+    row_blocker,
+    run_dirs,
+    split_of,
+    train_dir,
+    train_frames,
+)
 from torchnav.study.tables import Row, Table
 
 
@@ -36,7 +42,8 @@ class RowStatus:
         """Return the row's status line."""
         counts = "/".join(map(str, self.episodes)) or "-"
         train = f", training {self.training}" if self.training else ""
-        return f"{self.table:>12} {self.row:<28} {self.state:<8} episodes {counts} of {self.total}{train}"
+        return (f"{self.table:>12} {self.row:<28} {self.state:<8} episodes {counts} of "
+                f"{self.total}{train}")
 
 
 def split_size(split: str) -> int:
@@ -72,7 +79,9 @@ def row_status(settings: StudySettings, table: Table, row: Row) -> RowStatus:
     blocker = row_blocker(row)
     if blocker:
         return RowStatus(table.name, row.name, blocker, (), total)
-    dirs = run_dirs(settings, table, row) + (run_dirs(settings, table, row, True) if row.is_rl else [])
+    dirs = run_dirs(settings, table, row)
+    if row.is_rl:
+        dirs += run_dirs(settings, table, row, init=True)
     counts = tuple(stored_count(d, total) for d in dirs)
     training, trained = "", True
     if row.is_rl:

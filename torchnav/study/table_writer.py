@@ -32,7 +32,9 @@ def cell(value: float, ci: float | None, ci_house: float | None, paper: float | 
     digits = 1 if percent else 3
     out = f"{value * s:.{digits}f}"
     if ci is not None:
-        out += f" ±{ci * s:.{digits}f}" + (f"/{ci_house * s:.{digits}f}" if ci_house is not None else "")
+        out += f" ±{ci * s:.{digits}f}"
+        if ci_house is not None:
+            out += f"/{ci_house * s:.{digits}f}"
     return out + (f" [{paper:g}]" if paper is not None else "")
 
 

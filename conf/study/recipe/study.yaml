@@ -7,6 +7,7 @@ defaults:
   - override hydra/job_logging: stdout
 
 table: ???  # a file of conf/study/table/ (perception, policy, testtime, frontier, ppo_clip, height_map, multifloor) or all
+table_dir: null  # null: conf/study/table/; another folder of table files (e.g. your own)
 split: null  # null: each table's split (test; multifloor_val for the multi-floor table); e.g. val_mini for a quick run
 episodes: null  # eval.num_episodes of every evaluation (null: the whole split)
 eval_overrides: []  # added to every evaluation, e.g. [eval.num_envs=4]

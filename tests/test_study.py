@@ -1,0 +1,201 @@
+"""The study's library: tables, jobs, status, the table writer, the findings judge, the
+failure flows, the transcribed paper figures and bad input, on hand-made records."""
+
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+from torchnav.sim.house import GENERATOR_VERSION
+from torchnav.study.findings import (
+    Comparison,
+    finding_verdict,
+    judge_comparison,
+    load_findings,
+    parse_findings,
+)
+from torchnav.study.launch import check_jobs
+from torchnav.study.outcome_flows import outcome_flows, sankey_html, sankey_png
+from torchnav.study.paper_values import paper_value, paper_values
+from torchnav.study.plan import StudySettings, study_jobs
+from torchnav.study.row_results import load_row
+from torchnav.study.status import row_status
+from torchnav.study.table_writer import table_rows, write_table
+from torchnav.study.tables import load_table, parse_table, selected_tables, table_names
+
+SEED = Path("/work/shared/seed/000_6fcfdaf0588b76a9.txt")
+KEYS = ("success", "spl", "dts", "d_success", "d_spl", "d_dts")
+
+
+def write_run(directory: Path, success: list[int], spl: list[float] | None = None,
+              houses: list[str] | None = None, failures: list[str] | None = None) -> Path:
+    """Write a run folder holding one record per episode (SR = D-SR, SPL = D-SPL)."""
+    directory.mkdir(parents=True)
+    spl = spl or [0.5 * s for s in success]
+    houses = houses or [f"h{i % 2}" for i in range(len(success))]
+    failures = failures or ["success" if s else "stuck" for s in success]
+    lines = []
+    for i, s in enumerate(success):
+        rec = dict(episode_index=i, scene_id=houses[i], failure=failures[i], success=float(s),
+                   spl=spl[i], dts=0.0 if s else 2.0, d_success=float(s), d_spl=spl[i],
+                   d_dts=0.0 if s else 2.0)
+        lines.append(json.dumps(rec))
+    (directory / "episodes.jsonl").write_text("\n".join(lines) + "\n")
+    return directory
+
+
+# ------------------------------------------------------------------ tables and jobs
+def test_every_table_of_the_paper_has_a_file_and_its_rows_compose():
+    assert set(table_names()) == {"perception", "policy", "testtime", "frontier", "ppo_clip",
+                                  "height_map", "multifloor"}
+    jobs = study_jobs(StudySettings(split="val_mini"), selected_tables("all"))
+    trains = [j for j in jobs if j.recipe == "train_ppo"]
+    # the policy, test-time and multi-floor tables share their continuous policy's training
+    assert len(trains) == len({j.out_dir for j in trains}) == 8
+    check_jobs([j for j in jobs if j.table in ("frontier", "ppo_clip")])
+
+
+def test_a_row_needing_a_checkpoint_is_not_run_and_says_so(tmp_path):
+    table = load_table("perception")
+    settings = StudySettings(split="val_mini", out_root=str(tmp_path))
+    names = {j.row for j in study_jobs(settings, [table])}
+    assert "c_gt_480_aug" in names and "c_learned_a_480_aug" not in names
+    status = row_status(settings, table, table.rows["c_learned_a_480_aug"])
+    assert status.state == "needs checkpoint outputs/detector_A.pt (missing)"
+    assert row_status(settings, table, table.rows["c_gt_480_aug"]).state == "missing"
+
+
+def test_unknown_table_and_bad_row_fields_are_named():
+    with pytest.raises(ValueError, match=r"table='perceptoin'; allowed: .* did you mean "
+                                         r"'perception'"):
+        load_table("perceptoin")
+    with pytest.raises(ValueError, match="table t, row r: unknown field 'evl'"):
+        parse_table("t", {"reference": "r", "rows": {"r": {"eval": [], "evl": []}}})
+    with pytest.raises(ValueError, match="reference row 'x' is not a row"):
+        parse_table("t", {"reference": "x", "rows": {"r": {"eval": []}}})
+
+
+def test_an_unknown_row_override_is_named_before_anything_runs(tmp_path):
+    table = parse_table("t", {"reference": "r", "rows": {"r": {"eval": ["polcy=corner"]}}})
+    jobs = study_jobs(StudySettings(split="val_mini", out_root=str(tmp_path)), [table])
+    with pytest.raises(ValueError, match=r"table t, row r \(eval.t.r.s0\).*polcy"):
+        check_jobs(jobs)
+    assert not tmp_path.exists() or not any(tmp_path.iterdir())
+
+
+def test_a_folder_of_another_benchmark_version_is_refused_and_kept(tmp_path):
+    table = load_table("frontier")
+    jobs = study_jobs(StudySettings(split="val_mini", out_root=str(tmp_path)), [table])
+    old = write_run(jobs[0].out_dir, [1, 0])
+    (old / "config.json").write_text(json.dumps({"benchmark_version": GENERATOR_VERSION - 1}))
+    before = (old / "episodes.jsonl").read_text()
+    with pytest.raises(ValueError, match=f"{re.escape(str(old))} holds results of benchmark "
+                                         f"version {GENERATOR_VERSION - 1}"):
+        check_jobs(jobs)
+    assert (old / "episodes.jsonl").read_text() == before
+
+
+# ------------------------------------------------------------------ the table writer
+def test_table_writer_against_hand_computed_records(tmp_path):
+    table = parse_table("t", {"title": "T", "paper_table": "A3", "reference": "ref", "rows": {
+        "ref": {"eval": [], "paper": "Default"},
+        "other": {"eval": [], "paper": "Nearest", "train": []}}})
+    ref = load_row([write_run(tmp_path / "ref", [1, 1, 0, 1])], 4)
+    # two seeds of the other row, pooled per episode: means 0.5, 1, 0, 0.5
+    other = load_row([write_run(tmp_path / "o0", [1, 1, 0, 0]),
+                      write_run(tmp_path / "o1", [0, 1, 0, 1])], 4)
+    init = load_row([write_run(tmp_path / "i0", [0, 0, 0, 0])], 4)
+    rows = table_rows(table, {"ref": ref, "other": other}, {"other": init}, {})
+    r = {x["row"]: x for x in rows}
+    assert r["ref"]["SR"] == pytest.approx(0.75) and r["other"]["SR"] == pytest.approx(0.5)
+    assert r["other"]["paper_SR"] == 66.8 and r["ref"]["paper_SPL"] == 40.3
+    d = r["other"]["vs_ref_SR"]  # per episode: -0.5, 0, 0, -0.5
+    assert d["mean"] == pytest.approx(-0.25) and (d["won"], d["lost"]) == (0, 2)
+    assert d["p"] == 0.5  # two-sided sign test of 0 against 2
+    assert d["ci"] == pytest.approx(1.96 * 0.288675 / 2, abs=1e-5)
+    assert r["other"]["learning_SR"]["mean"] == pytest.approx(0.5)
+    md = write_table(table, rows, "rule X", tmp_path / "out")
+    assert "| other |  | 4 | 50.0 ±" in md and "[66.8]" in md and "-25.0 ±" in md
+    assert "rule X" in md and (tmp_path / "out" / "table.csv").read_text().count("\n") == 3
+
+
+# ------------------------------------------------------------------ the findings judge
+def rows_for_findings(tmp_path: Path) -> dict:
+    a = [1] * 40
+    b = [0] * 40
+    mixed = [1, 0] * 20
+    return {"t/a": load_row([write_run(tmp_path / "a", a)], 40),
+            "t/b": load_row([write_run(tmp_path / "b", b)], 40),
+            "t/m": load_row([write_run(tmp_path / "m", mixed)], 40),
+            "t/m2": load_row([write_run(tmp_path / "m2", mixed[1:] + [1])], 40)}
+
+
+def test_findings_judge_reproduced_contradicted_inconclusive(tmp_path):
+    rows = rows_for_findings(tmp_path)
+    up = judge_comparison(Comparison(("t/a",), ("t/b",), "SR", 1), rows)
+    assert up["verdict"] == "reproduced" and up["mean"] == pytest.approx(1.0)
+    down = judge_comparison(Comparison(("t/b",), ("t/a",), "SR", 1), rows)
+    assert down["verdict"] == "contradicted" and (down["won"], down["lost"]) == (0, 40)
+    # m and m2 disagree on every episode, 20 each way: mean 0, wide interval
+    tie = judge_comparison(Comparison(("t/m",), ("t/m2",), "SR", 1), rows)
+    assert tie["verdict"] == "inconclusive" and tie["p"] == 1.0
+    same = judge_comparison(Comparison(("t/m",), ("t/m",), "SR", 0, 0.02), rows)
+    assert same["verdict"] == "reproduced"  # identical rows are within any margin
+    far = judge_comparison(Comparison(("t/a",), ("t/b",), "SR", 0, 0.02), rows)
+    assert far["verdict"] == "contradicted"
+    gone = judge_comparison(Comparison(("t/a",), ("t/zzz",), "SR", 1), rows)
+    assert gone["verdict"] == "not run" and gone["missing"] == ["t/zzz"]
+    # an interaction: (a - b) - (m - m) = 1 on every episode
+    inter = judge_comparison(Comparison(("t/a", "t/m"), ("t/b", "t/m"), "SR", 1), rows)
+    assert inter["mean"] == pytest.approx(1.0) and inter["verdict"] == "reproduced"
+    assert finding_verdict(["reproduced", "not run"]) == "inconclusive"
+    assert finding_verdict(["reproduced", "contradicted"]) == "contradicted"
+    assert finding_verdict(["not run"]) == "not run"
+
+
+def test_findings_spec_names_real_rows_and_covers_a_to_k():
+    findings = load_findings()
+    assert [f.id for f in findings][:11] == list("abcdefghijk")
+    known = {f"{t.name}/{r}" for t in selected_tables("all") for r in t.rows}
+    named = {r for f in findings for c in f.tests for r in (*c.plus, *c.minus)}
+    assert named <= known, named - known
+    with pytest.raises(ValueError, match="metric='SRR'; allowed"):
+        parse_findings([{"id": "x", "claim": "", "tests": [
+            {"plus": ["a"], "minus": ["b"], "metric": "SRR", "sign": 1}]}])
+
+
+# ------------------------------------------------------------------ failure flows
+def test_sankey_flows_sum_to_the_shared_episodes(tmp_path):
+    modes = ["success", "stuck", "wrong_object", "goal_never_seen", "success"]
+    ref = load_row([write_run(tmp_path / "r", [1, 0, 0, 0, 1], failures=modes)], 5)
+    other = load_row([write_run(tmp_path / "o", [0, 0, 1, 0, 1], failures=[
+        "wrong_object", "stuck", "success", "seen_not_reached", "success"])], 5)
+    flows = outcome_flows(ref.runs[0], other.runs[0])
+    assert sum(flows.values()) == 5
+    assert flows[("success", "success")] == 1 and flows[("success", "wrong_object")] == 1
+    assert sankey_png(flows, ("r", "o"), tmp_path / "s.png").stat().st_size > 1000
+    html = sankey_html(flows, ("r", "o"), tmp_path / "s.html").read_text()
+    assert "Sankey" in html or "sankey" in html
+    assert ref.failures() == {"success": 2, "wrong_object": 1, "stuck": 1, "goal_never_seen": 1}
+
+
+# ------------------------------------------------------------------ the paper's figures
+@pytest.mark.parametrize(("table", "row", "metric", "value"), [
+    ("1", "F FT-MRCNN 480 aug", "SR", 79.9), ("1", "C MRCNN 480 aug", "D-DTS", 1.641),
+    ("2", "Compressed Discrete CNN Type 2", "D-SPL", 40.5),
+    ("3", "Discrete all", "SPL", 47.5), ("A3", "Farthest", "SR", 58.7),
+    ("A4", "0.001", "D-SPL", 41.7), ("A5", "With Height Map", "SR", 75.1)])
+def test_transcribed_paper_figures_spot_checked(table, row, metric, value):
+    assert paper_value(table, row, metric) == value
+
+
+@pytest.mark.skipif(not SEED.exists(), reason="the seed paper's text is not on this machine")
+def test_table1_and_table2_rows_appear_in_the_seed_text():
+    text = SEED.read_text()
+    for name, m in paper_values()["2"].items():
+        cells = " & ".join(f"{m[c]:.1f}" if c not in ("DTS", "D-DTS") else f"{m[c]:.3f}"
+                           for c in ("SR", "SPL", "DTS", "D-SR", "D-SPL", "D-DTS"))
+        assert cells in text, name
+    assert "F & FT-MRCNN   & 480 & \\ding{51} & 79.9 & 45.8 & 0.892 & 57.2 & 39.7 & 1.714" in text
+    assert paper_values()["1"]["F FT-MRCNN 480 aug"]["D-DTS"] == 1.714
