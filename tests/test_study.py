@@ -15,10 +15,11 @@ from torchnav.study.findings import (
     load_findings,
     parse_findings,
 )
+from torchnav.study.jobs import run_job
 from torchnav.study.launch import check_jobs
 from torchnav.study.outcome_flows import outcome_flows, sankey_html, sankey_png
 from torchnav.study.paper_values import paper_value, paper_values
-from torchnav.study.plan import StudySettings, study_jobs
+from torchnav.study.plan import Job, StudySettings, study_jobs
 from torchnav.study.row_results import load_row
 from torchnav.study.status import row_status
 from torchnav.study.table_writer import table_rows, write_table
@@ -94,6 +95,24 @@ def test_a_folder_of_another_benchmark_version_is_refused_and_kept(tmp_path):
                                          f"version {GENERATOR_VERSION - 1}"):
         check_jobs(jobs)
     assert (old / "episodes.jsonl").read_text() == before
+
+
+TINY_TRAIN = ("network=semexp", "train.compile=false", "train.num_envs=2", "train.horizon=2",
+              "train.macro_steps=2", "train.max_steps=8", "train.num_scenes=1",
+              "train.eval_every=0", "progress=false", "threads=1")
+
+
+def test_an_unfinished_training_is_resumed_and_a_finished_one_reused(tmp_path):
+    def job(frames):
+        return Job("train.x", "train_ppo", (*TINY_TRAIN, f"train.total_frames={frames}",
+                                            f"out_dir={tmp_path}"), tmp_path, 1,
+                   total_frames=frames)
+    assert run_job(job(4)).endswith("trained iterations 0..1 of 1")
+    init = (tmp_path / "policy_init.pt").read_bytes()
+    # the same folder with a budget of 2 iterations: one is done, so it resumes there
+    assert run_job(job(8)).endswith("trained iterations 1..2 of 2")
+    assert run_job(job(8)).endswith("finished checkpoint reused (2 iterations)")
+    assert (tmp_path / "policy_init.pt").read_bytes() == init  # the untrained start is kept
 
 
 # ------------------------------------------------------------------ the table writer

@@ -15,10 +15,6 @@ import sys
 import time
 from pathlib import Path
 
-import pytest
-
-pytest.importorskip("hydra_plugins.hydra_joblib_launcher")
-
 ROOT = Path(__file__).resolve().parents[1]
 TINY_TABLE = """\
 title: tiny
@@ -84,4 +80,4 @@ def test_tiny_study_resumes_after_a_kill_and_writes_its_table(tmp_path):
                             capture_output=True, text=True, timeout=200)
     lines = [x for x in status.stdout.splitlines() if " tiny " in f" {x} "]
     assert len(lines) == 2 and all(" done " in x for x in lines), status.stdout
-    assert "episodes 4/4 of 4, training 1/1 iterations" in status.stdout
+    assert "episodes 4 (untrained start 4) of 4, training 1/1 iterations" in status.stdout

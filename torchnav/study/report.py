@@ -16,8 +16,16 @@ from pathlib import Path
 from torchnav.eval.failures import FAILURE_MODES
 from torchnav.study.findings import findings_markdown, judge_findings, load_findings
 from torchnav.study.forest_plot import forest_entries, forest_plot
+from torchnav.study.nested_compose import nested_config
 from torchnav.study.outcome_flows import outcome_flows, sankey_html, sankey_png
-from torchnav.study.plan import StudySettings, run_dirs, split_of, study_root, table_dir
+from torchnav.study.plan import (
+    StudySettings,
+    eval_split_overrides,
+    run_dirs,
+    split_of,
+    study_root,
+    table_dir,
+)
 from torchnav.study.row_results import RowData, load_row
 from torchnav.study.status import row_status, split_size
 from torchnav.study.table_writer import table_rows, write_table
@@ -50,7 +58,12 @@ def rule_of(settings: StudySettings, table: Table) -> str:
                 rules.add(f"eval.success_rule={e['success_rule']}, "
                           f"eval.spl_distance={e['spl_distance']}")
     split = split_of(settings, table)
-    return (f"Split `{split}`; " + ("; ".join(sorted(rules)) if rules else "no runs yet"))
+    if not rules:  # none run yet: the rules its runs will use
+        e = nested_config("evaluate", [*eval_split_overrides(split, None),
+                                       *settings.eval_overrides]).eval
+        rules.add(f"eval.success_rule={e.success_rule}, eval.spl_distance={e.spl_distance} "
+                  "(no runs yet)")
+    return f"Split `{split}`; " + "; ".join(sorted(rules))
 
 
 def failures_markdown(table: Table, rows: dict[str, RowData]) -> str:
@@ -71,7 +84,8 @@ def write_table_report(settings: StudySettings, table: Table) -> tuple[list[dict
     """Write one table's files; return its row dicts, its markdown and its row data."""
     out = table_dir(settings, table)
     rows, init = table_data(settings, table)
-    states = {r.name: row_status(settings, table, r).state for r in table.rows.values()}
+    states = {r.name: row_status(settings, table, r).state.split(":")[0]  # reasons: status=true
+              for r in table.rows.values()}
     entries = table_rows(table, rows, init, states)
     md = write_table(table, entries, rule_of(settings, table), out)
     if rows:
@@ -113,7 +127,11 @@ def write_report(settings: StudySettings, tables: list[Table], all_tables: list[
         out = table_dir(settings, table)
         parts += [(out / f).read_text().strip() for f in ("table.md", "failures.md")
                   if (out / f).exists()]
-    doc = "\n\n".join(["## Findings, judged", fmd, "## Tables", *parts])
+    figures = (f"Figures: `{root}/forest.png` (every table's paired SR / SPL differences), "
+               f"and per table `{root}/<table>/forest.png`, `sankey_<row>.html` / `.png` "
+               "(the reference row's episode outcomes -> the row's; PNGs drawn with "
+               "matplotlib), `failures.md`.")
+    doc = "\n\n".join(["## Findings, judged", fmd, figures, "## Tables", *parts])
     if results_doc is not None:
         results_doc.parent.mkdir(parents=True, exist_ok=True)
         results_doc.write_text(

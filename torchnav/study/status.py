@@ -29,7 +29,8 @@ from torchnav.study.tables import Row, Table
 
 @dataclass(frozen=True)
 class RowStatus:
-    """A row's state, its runs' episode counts (of ``total`` each) and its training."""
+    """A row's state, its runs' episode counts (of ``total`` each; an RL row's seeds, then
+    its untrained start's) and its training."""
 
     table: str
     row: str
@@ -37,13 +38,18 @@ class RowStatus:
     episodes: tuple[int, ...]
     total: int
     training: str = ""
+    init_episodes: tuple[int, ...] = ()
 
     def line(self) -> str:
         """Return the row's status line."""
-        counts = "/".join(map(str, self.episodes)) or "-"
+        head = f"{self.table:>12} {self.row:<28} {self.state:<8}"
+        if not self.episodes:
+            return head
+        counts = "/".join(map(str, self.episodes))
+        if self.init_episodes:
+            counts += f" (untrained start {'/'.join(map(str, self.init_episodes))})"
         train = f", training {self.training}" if self.training else ""
-        return (f"{self.table:>12} {self.row:<28} {self.state:<8} episodes {counts} of "
-                f"{self.total}{train}")
+        return f"{head} episodes {counts} of {self.total}{train}"
 
 
 def split_size(split: str) -> int:
@@ -79,23 +85,22 @@ def row_status(settings: StudySettings, table: Table, row: Row) -> RowStatus:
     blocker = row_blocker(row)
     if blocker:
         return RowStatus(table.name, row.name, blocker, (), total)
-    dirs = run_dirs(settings, table, row)
-    if row.is_rl:
-        dirs += run_dirs(settings, table, row, init=True)
-    counts = tuple(stored_count(d, total) for d in dirs)
+    counts = tuple(stored_count(d, total) for d in run_dirs(settings, table, row))
+    init = tuple(stored_count(d, total) for d in run_dirs(settings, table, row, init=True)) \
+        if row.is_rl else ()
     training, trained = "", True
     if row.is_rl:
         done, need = training_progress(train_dir(settings, row, train_frames(settings, table)),
                                        train_frames(settings, table))
-        training = f"{done}/{need or '?'} iterations"
+        training = f"{done}/{need} iterations" if need else "not started"
         trained = bool(need) and done >= need
-    if all(c == total for c in counts) and trained:
+    if all(c == total for c in counts + init) and trained:
         state = "done"
-    elif any(counts) or (row.is_rl and done):
+    elif any(counts + init) or (row.is_rl and done):
         state = "partial"
     else:
         state = "missing"
-    return RowStatus(table.name, row.name, state, counts, total, training)
+    return RowStatus(table.name, row.name, state, counts, total, training, init)
 
 
 def study_status(settings: StudySettings, tables: list[Table]) -> list[RowStatus]:

@@ -35,7 +35,7 @@ def cell(value: float, ci: float | None, ci_house: float | None, paper: float | 
         out += f" ±{ci * s:.{digits}f}"
         if ci_house is not None:
             out += f"/{ci_house * s:.{digits}f}"
-    return out + (f" [{paper:g}]" if paper is not None else "")
+    return out + (f" [{paper:.{digits}f}]" if paper is not None else "")
 
 
 def _paired(terms, key: str) -> dict:
@@ -80,9 +80,9 @@ def table_markdown(table: Table, rows: list[dict], rule: str) -> str:
     head = ["row", "state", "episodes", *COLUMNS, "ΔSR vs ref", "ΔSPL vs ref", "learned ΔSR"]
     lines = [f"### {table.title}", "",
              f"{rule}. Cells: ours ±95 % half-width over episodes/resampling houses "
-             "[the paper's figure]; SR, SPL, D-SR, D-SPL in %, DTS, D-DTS in m. Δ: paired "
-             "difference over shared episodes, sign-test p; learned ΔSR: trained minus its "
-             f"untrained start. Reference: `{table.reference}`.", "",
+             "[the paper's figure, on Gibson: not this benchmark]; SR, SPL, D-SR, D-SPL in "
+             "%, DTS, D-DTS in m. Δ: paired difference over shared episodes, sign-test p; "
+             f"learned ΔSR: trained minus its untrained start. Reference: `{table.reference}`.", "",
              "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         cells = [r["label"], r["state"], str(r.get("episodes", 0))]
@@ -92,7 +92,8 @@ def table_markdown(table: Table, rows: list[dict], rule: str) -> str:
                                   r[f"paper_{c}"], c in PERCENT))
             else:
                 p = r[f"paper_{c}"]
-                cells.append("-" + (f" [{p:g}]" if p is not None else ""))
+                cells.append("-" + (f" [{p:.{1 if c in PERCENT else 3}f}]" if p is not None
+                                    else ""))
         cells += [_diff(r.get("vs_ref_SR")), _diff(r.get("vs_ref_SPL")),
                   _diff(r.get("learning_SR"))]
         lines.append("| " + " | ".join(cells) + " |")
