@@ -58,6 +58,7 @@ def main(cfg: DictConfig) -> None:
         for s in study_status(settings, tables):
             print(s.line())
         return
+    failed = None
     if not cfg.report:
         try:
             check_jobs(jobs)
@@ -65,12 +66,17 @@ def main(cfg: DictConfig) -> None:
             raise SystemExit(str(e)) from None
         keep = [o for o in HydraConfig.get().overrides.task if o.split("=")[0] not in MODES]
         args = (keep, cfg.launcher, cfg.jobs, list(cfg.launcher_overrides))
-        launch([j.name for j in jobs if j.phase == 1], *args)
-        launch([j.name for j in jobs if j.phase == 2], *args)
+        try:
+            launch([j.name for j in jobs if j.phase == 1], *args)
+            launch([j.name for j in jobs if j.phase == 2], *args)
+        except RuntimeError as e:  # still write what finished
+            failed = e
     root = study_root(settings)
     doc = Path(cfg.results_doc) if settings.split is None else root / "results.md"
     write_report(settings, tables, selected_tables("all", table_dir), doc)
     print(f"wrote {root}/<table>/table.md, {root}/findings.md and {doc}")
+    if failed is not None:
+        raise SystemExit(str(failed))
 
 
 if __name__ == "__main__":

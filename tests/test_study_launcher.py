@@ -15,6 +15,10 @@ import sys
 import time
 from pathlib import Path
 
+from torchnav.study.plan import StudySettings
+from torchnav.study.status import study_status
+from torchnav.study.tables import load_table
+
 ROOT = Path(__file__).resolve().parents[1]
 TINY_TABLE = """\
 title: tiny
@@ -76,8 +80,8 @@ def test_tiny_study_resumes_after_a_kill_and_writes_its_table(tmp_path):
     for name in ("table.md", "table.csv", "sankey_rl.html", "sankey_rl.png", "forest.png"):
         assert (root / name).exists(), name
 
-    status = subprocess.run(study(tmp_path, "status=true"), cwd=ROOT, env=env(),
-                            capture_output=True, text=True, timeout=200)
-    lines = [x for x in status.stdout.splitlines() if " tiny " in f" {x} "]
-    assert len(lines) == 2 and all(" done " in x for x in lines), status.stdout
-    assert "episodes 4 (untrained start 4) of 4, training 1/1 iterations" in status.stdout
+    settings = StudySettings(split="val_mini", episodes=4, rl_seeds=(0,),
+                             out_root=str(tmp_path / "study"))
+    status = [s.line() for s in study_status(settings, [load_table("tiny", tmp_path / "tables")])]
+    assert all(" done " in x for x in status), status
+    assert status[1].endswith("episodes 4 (untrained start 4) of 4, training 1/1 iterations")
