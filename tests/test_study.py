@@ -105,8 +105,7 @@ TINY_TRAIN = ("network=semexp", "train.compile=false", "train.num_envs=2", "trai
 def test_an_unfinished_training_is_resumed_and_a_finished_one_reused(tmp_path):
     def job(frames):
         return Job("train.x", "train_ppo", (*TINY_TRAIN, f"train.total_frames={frames}",
-                                            f"out_dir={tmp_path}"), tmp_path, 1,
-                   total_frames=frames)
+                                            f"out_dir={tmp_path}"), tmp_path, 1)
     assert run_job(job(4)).endswith("trained iterations 0..1 of 1")
     init = (tmp_path / "policy_init.pt").read_bytes()
     # the same folder with a budget of 2 iterations: one is done, so it resumes there

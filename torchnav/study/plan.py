@@ -64,7 +64,6 @@ class Job:
     phase: int
     table: str = ""
     row: str = ""
-    total_frames: int | None = None
 
 
 def split_of(settings: StudySettings, table: Table) -> str:
@@ -142,8 +141,8 @@ def study_jobs(settings: StudySettings, tables: list[Table]) -> list[Job]:
             trains.setdefault(tdir, Job(
                 f"train.{tdir.name}", "train_ppo",
                 (*row.train, "train.eval_every=0", *settings.train_overrides,
-                 f"train.total_frames={frames}",
-                 *common, f"out_dir={tdir}"), tdir, 1, table.name, row.name, frames))
+                 f"train.total_frames={frames}", *common, f"out_dir={tdir}"), tdir, 1,
+                table.name, row.name))
             for init in (False, True):
                 ckpt = tdir / ("policy_init.pt" if init else "policy.pt")
                 for seed, out in zip(settings.rl_seeds, run_dirs(settings, table, row, init),
