@@ -56,6 +56,25 @@ def test_miss_rate_one_detects_nothing_but_other():
     assert set(out.unique().tolist()) == {15, BACKGROUND}  # "other" is not a detector class
 
 
+def test_rates_set_in_a_config_reach_the_detector():
+    """detector=noisy with +detector.options.noise.* (the study's dose-response rows):
+    the chain's detector runs the configured rates, here zero ones (the identity)."""
+    from torchnav.chains import navigation_options
+    from torchnav.recipe_config import compose_config
+    cfg = compose_config("evaluate", ["detector=noisy", "+detector.options.noise.miss_rate=0",
+                                      "+detector.options.noise.miss_per_metre=0",
+                                      "+detector.options.noise.miss_small=0",
+                                      "+detector.options.noise.confusion=[]",
+                                      "+detector.options.noise.false_positive_rate=0",
+                                      "+detector.options.noise.blob_rate=0"])
+    options = navigation_options(cfg, "val_mini", 1, 25, 500)
+    td = _frames()
+    assert torch.equal(_run(Detect(options.detector, **options.detector_options), td),
+                       td[keys.SEMANTIC_GT])
+    with pytest.raises(ValueError, match="noise.miss is unknown"):
+        Detect("noisy", noise={"miss": 0.5})
+
+
 def test_confusion_relabels_bed_as_couch():
     td = _frames()
     noise = NoiseModel(**{**ZERO.__dict__, "confusion": (("bed", "couch", 1.0),)})

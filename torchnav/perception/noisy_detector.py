@@ -22,7 +22,8 @@ category. All rates 0 give the ground truth back.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
 
 import torch
 
@@ -118,11 +119,32 @@ class NoiseModel:
         return p + torch.diag(1.0 - p.sum(1))
 
 
+def noise_model(options: Mapping) -> NoiseModel:
+    """Return the :class:`NoiseModel` of a config's mapping of its fields (lists become
+    tuples), naming an unknown field.
+
+    >>> noise_model({"miss_rate": 0.2, "category_miss_rate": [["cup", 0.5]]}).base_miss()[0]
+    tensor(0.2000)
+    >>> noise_model({"miss": 0.2})
+    Traceback (most recent call last):
+    ...
+    ValueError: detector.options.noise.miss is unknown; allowed: ['miss_rate', ...
+    """
+    known = [f.name for f in fields(NoiseModel)]
+    for key in options:
+        if key not in known:
+            raise ValueError(f"detector.options.noise.{key} is unknown; allowed: {known}")
+    as_tuple = {k: tuple(tuple(r) for r in v) if isinstance(v, (list, tuple)) else v
+                for k, v in options.items()}
+    return NoiseModel(**as_tuple)
+
+
 class NoisyDetector(Detector):
     """Simulated detector: see the module doc for the error model; seeded and batched.
 
     Args:
-        noise: the error rates.
+        noise: the error rates, or a mapping of :class:`NoiseModel` fields (as a config's
+            ``detector.options.noise`` gives them, see :func:`noise_model`).
         seed: seed of the generator that draws every fate (one stream per device).
 
     Examples:
@@ -136,8 +158,10 @@ class NoisyDetector(Detector):
 
     in_keys = (keys.SEMANTIC_GT, keys.INSTANCE_GT, keys.DEPTH)
 
-    def __init__(self, noise: NoiseModel = NoiseModel(), seed: int = 0):
+    def __init__(self, noise: NoiseModel | Mapping = NoiseModel(), seed: int = 0):
         super().__init__()
+        if not isinstance(noise, NoiseModel):
+            noise = noise_model(noise)
         self.noise, self.seed = noise, seed
         self.register_buffer("miss", noise.base_miss(), persistent=False)
         cdf = noise.confusion_matrix().cumsum(1)

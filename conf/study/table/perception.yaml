@@ -28,15 +28,12 @@ rows:
   c_noisy_miss005_480_aug:
     label: "C noisy miss 0.05 480 aug."
     eval: [policy=corner, detector=noisy, +detector.options.noise.miss_rate=0.05, mapping=m480, mapping.augment=true]
-    blocked: "NoisyDetector takes a NoiseModel, not the config's options dict (torchnav/perception/noisy_detector.py); its rates cannot be set from a config yet"
   c_noisy_miss02_480_aug:
     label: "C noisy miss 0.2 480 aug."
     eval: [policy=corner, detector=noisy, +detector.options.noise.miss_rate=0.2, mapping=m480, mapping.augment=true]
-    blocked: "NoisyDetector takes a NoiseModel, not the config's options dict (torchnav/perception/noisy_detector.py); its rates cannot be set from a config yet"
   c_noisy_miss04_480_aug:
     label: "C noisy miss 0.4 480 aug."
     eval: [policy=corner, detector=noisy, +detector.options.noise.miss_rate=0.4, mapping=m480, mapping.augment=true]
-    blocked: "NoisyDetector takes a NoiseModel, not the config's options dict (torchnav/perception/noisy_detector.py); its rates cannot be set from a config yet"
   c_learned_a_480_aug:
     label: "C learned A (in-domain) 480 aug."
     paper: C FT-MRCNN 480 aug
@@ -87,17 +84,14 @@ rows:
     label: "F noisy miss 0.05 480 aug."
     eval: [policy=frontier, detector=noisy, +detector.options.noise.miss_rate=0.05, mapping=m480, mapping.augment=true]
     vs: f_gt_480_aug
-    blocked: "NoisyDetector takes a NoiseModel, not the config's options dict (torchnav/perception/noisy_detector.py); its rates cannot be set from a config yet"
   f_noisy_miss02_480_aug:
     label: "F noisy miss 0.2 480 aug."
     eval: [policy=frontier, detector=noisy, +detector.options.noise.miss_rate=0.2, mapping=m480, mapping.augment=true]
     vs: f_gt_480_aug
-    blocked: "NoisyDetector takes a NoiseModel, not the config's options dict (torchnav/perception/noisy_detector.py); its rates cannot be set from a config yet"
   f_noisy_miss04_480_aug:
     label: "F noisy miss 0.4 480 aug."
     eval: [policy=frontier, detector=noisy, +detector.options.noise.miss_rate=0.4, mapping=m480, mapping.augment=true]
     vs: f_gt_480_aug
-    blocked: "NoisyDetector takes a NoiseModel, not the config's options dict (torchnav/perception/noisy_detector.py); its rates cannot be set from a config yet"
   f_learned_a_480_aug:
     label: "F learned A (in-domain) 480 aug."
     paper: F FT-MRCNN 480 aug
