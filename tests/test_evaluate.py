@@ -76,3 +76,28 @@ def test_an_episode_file_evaluates_and_a_bad_one_is_refused_by_name(tmp_path, st
     with pytest.raises(ValueError, match="no such episode file"):
         evaluate(compose_config("evaluate", [f"eval.split={tmp_path / 'none.json.gz'}",
                                              f"out_dir={tmp_path}/n"]), store)
+
+
+def test_evaluation_and_training_seed_the_numpy_and_python_rngs(tmp_path, store):
+    import random
+
+    import numpy as np
+
+    from torchnav.training import PPOTrainer
+
+    def after(before: int, run) -> tuple[float, float]:
+        random.seed(before)
+        np.random.seed(before)
+        run(before)
+        return random.random(), float(np.random.rand())
+
+    def evaluation(k):
+        evaluate(_cfg(tmp_path / f"e{k}", "eval.num_episodes=1", "eval.num_envs=1"), store)
+
+    def training(k):
+        PPOTrainer(compose_config("train_ppo", [
+            "network=semexp", "train.num_envs=1", "train.compile=false", "progress=false",
+            "threads=1", f"out_dir={tmp_path / f't{k}'}"]), store)
+
+    for run in (evaluation, training):  # what ran before does not leak into the run
+        assert after(1, run) == after(2, run)

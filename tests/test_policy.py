@@ -258,13 +258,15 @@ def test_checkpoint_round_trip_and_wrong_architecture(tmp_path):
     td = _fixed_batch(spec, 2, 1)[:, 0]
     a, b = ac.trunk(td.clone())[keys.HIDDEN], back.trunk(td.clone())[keys.HIDDEN]
     assert torch.equal(a, b)
-    with pytest.raises(ValueError, match="action='discrete'"):
+    with pytest.raises(ValueError, match="built for network=semexp, obs=compressed, "
+                                         "action=discrete; this run asks for action=continuous"):
         load_actor_critic(path, expect=PolicySpec(action="continuous", **SMALL))
     continuous = PolicySpec(**SMALL)
     old = {k: v for k, v in continuous.as_dict().items() if k != "goal_distribution"}
     save_atomic({"spec": old, "model": ActorCritic(continuous).state_dict()}, path)
     assert load_actor_critic(path, expect=continuous).spec == continuous  # stored before
-    with pytest.raises(ValueError, match="goal_distribution='beta' .asked 'sigmoid_gaussian'"):
+    with pytest.raises(ValueError, match="goal_distribution=beta; this run asks for "
+                                         "goal_distribution=sigmoid_gaussian"):
         load_actor_critic(path, expect=PolicySpec(goal_distribution="sigmoid_gaussian",
                                                   **SMALL))
     torch.save({"weights": 1}, tmp_path / "other.pt")

@@ -36,6 +36,8 @@ def test_help_lists_the_recipes_own_groups_and_the_stage_groups(recipe, own, for
     ("evaluate", "experiment=ppo_clip_0_2", "recipes/train_ppo.py experiment=ppo_clip_0_2"),
     ("train_ppo", "action.goal_distribution=betta", "did you mean 'beta'"),
     ("train_ppo", "train.horizon=0", "train.horizon=0 must be an int >= 1"),
+    ("train_ppo", "train.num_envs=0", "train.num_envs=0 must be an int >= 1"),
+    ("train_ppo", "train.workers=0", "train.workers=0 must be an int >= 1"),
     ("train_ppo", "train.workers=3", "multiple of train.workers=3"),
     ("train_ppo", "network.name=resnet", "did you mean 'resnet18'"),
 ])

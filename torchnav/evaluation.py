@@ -38,7 +38,7 @@ from torchnav.eval.results_store import ResultsStore
 from torchnav.eval.runner import iter_episodes, objectnav_env
 from torchnav.eval.summary import write_summary
 from torchnav.policy.actor_critic import ActorCritic
-from torchnav.policy.checkpoint import load_actor_critic
+from torchnav.policy.checkpoint import load_actor_critic, seed_all
 from torchnav.recipe_config import check_config
 from torchnav.sim.scene_store import SceneStore
 from torchnav.viz.episode_video import EpisodeVideo
@@ -108,7 +108,7 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> EvaluationResu
     """
     check_config(cfg, "evaluate")
     torch.set_num_threads(cfg.threads)
-    torch.manual_seed(cfg.seed)
+    seed_all(cfg.seed)
     e = cfg.eval
     run_cfg = OmegaConf.to_container(cfg, resolve=True)
     for k in VOLATILE:

@@ -46,13 +46,15 @@ from torchnav.eval.metrics import episode_metrics, spl, summarize
 from torchnav.eval.results_store import config_diff
 from torchnav.eval.runner import objectnav_env, run_episodes, traces
 from torchnav.policy.actor_critic import ActorCritic
-from torchnav.policy.checkpoint import read_checkpoint, rng_state, save_atomic, set_rng_state
+from torchnav.policy.checkpoint import (check_spec, load_weights, read_checkpoint, rng_state,
+                                       save_atomic, seed_all, set_rng_state, stored_spec)
 from torchnav.policy.learning_curve import prune_scalars, write_learning_curve
 from torchnav.policy.ppo_update import PPOSettings, PPOUpdate
 from torchnav.recipe_config import check_config
 from torchnav.sim.scene_store import SceneStore
 
 VOLATILE = ("resume", "progress", "threads")  # how a run is watched, not what it computes
+TRAINING_STATE = ("update", "rng", "iteration", "frames", "low_steps", "wall")  # to resume
 
 
 def episode_stats(batch: TensorDictBase) -> dict[str, float]:
@@ -137,7 +139,7 @@ class PPOTrainer:
         self.run_cfg["train"].pop("total_frames")  # a run may be extended
         self.frames_per_batch = t.num_envs * t.horizon
         self.iterations = math.ceil(t.total_frames / self.frames_per_batch)
-        torch.manual_seed(cfg.seed)
+        seed_all(cfg.seed)
         self.ac = ActorCritic(self.spec, cfg.network.get("weights"))
         self.update = PPOUpdate(self.ac, PPOSettings(**t.ppo), self.iterations)
         self.iteration, self.frames, self.low_steps, self.wall = 0, 0, 0, 0.0
@@ -157,10 +159,18 @@ class PPOTrainer:
                 diff = "; ".join(config_diff(old, self.run_cfg))
                 raise ValueError(f"out_dir={str(self.out)!r} holds a run of another "
                                  f"configuration ({diff}); use another out_dir")
-        saved.write_text(json.dumps(self.run_cfg, indent=1))
-        if self.cfg.resume and self.ckpt_path.exists():
+        ckpt = None
+        if self.cfg.resume and self.ckpt_path.exists():  # checked before anything is written
             ckpt = read_checkpoint(self.ckpt_path)
-            self.ac.load_state_dict(ckpt["model"])
+            missing = [k for k in TRAINING_STATE if k not in ckpt]
+            if missing:
+                raise ValueError(f"not a torchnav training checkpoint: {self.ckpt_path} "
+                                 f"(no {', '.join(missing)}; a policy.pt holds the network "
+                                 "alone and cannot resume a run)")
+            check_spec(stored_spec(ckpt, self.ckpt_path), self.spec, self.ckpt_path)
+        saved.write_text(json.dumps(self.run_cfg, indent=1))
+        if ckpt is not None:
+            load_weights(self.ac, ckpt, self.ckpt_path)
             self.update.load_state_dict(ckpt["update"])
             self.iteration, self.frames = ckpt["iteration"], ckpt["frames"]
             self.low_steps, self.wall = ckpt["low_steps"], ckpt["wall"]

@@ -1,12 +1,15 @@
-"""Training checkpoints: atomic writes, RNG state, and loading a policy by its spec.
+"""Training checkpoints: atomic writes, RNG seeds and state, and loading a policy by its spec.
 
-A checkpoint is a dict with ``spec`` (:meth:`PolicySpec.as_dict`) and ``model`` (the
-actor-critic's state dict), plus, for a training run, the optimizer, schedule, RNG
+A checkpoint is a dict with ``spec`` (:meth:`PolicySpec.as_dict`: the manifest, plain
+data naming the network the weights were built for) and ``model`` (the actor-critic's
+state dict), plus, for a training run, the optimizer, schedule, RNG
 states and counters: tensors and plain data only, so it loads with
 ``torch.load(weights_only=True)``. A file holding any other pickled object (which could
 run code when loaded) is refused by name without being unpickled past that object.
 :func:`load_actor_critic` refuses a file whose network differs from the one asked for,
-naming the fields.
+naming the fields (:func:`check_spec`); a file that is no torchnav checkpoint (random
+bytes, another program's torch file, weights that do not fit their manifest) is named
+as such instead of surfacing as an unpickling or state-dict error.
 
 >>> import tempfile, pathlib
 >>> from torchnav.policy.actor_critic import ActorCritic, PolicySpec
@@ -22,6 +25,7 @@ from __future__ import annotations
 import os
 import pickle
 import random
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +40,18 @@ def save_atomic(obj: dict, path: str | Path) -> None:
     tmp = path.with_name(path.name + ".tmp")
     torch.save(obj, tmp)
     os.replace(tmp, path)
+
+
+def seed_all(seed: int) -> None:
+    """Seed the torch, numpy and Python RNGs with a run's ``seed``.
+
+    >>> seed_all(3); a = (torch.rand(1), np.random.rand(), random.random())
+    >>> seed_all(3); a == (torch.rand(1), np.random.rand(), random.random())
+    True
+    """
+    torch.manual_seed(seed)
+    np.random.seed(seed)
+    random.seed(seed)
 
 
 def rng_state() -> dict:
@@ -66,6 +82,8 @@ def read_checkpoint(path: str | Path) -> dict:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"checkpoint={str(path)!r}: no such file")
+    if not zipfile.is_zipfile(path):  # torch.save writes a zip archive; noise is none
+        raise ValueError(f"not a torchnav policy checkpoint: {path} (not a torch file)")
     try:
         ckpt = torch.load(path, map_location="cpu", weights_only=True)
     except pickle.UnpicklingError as e:
@@ -74,23 +92,63 @@ def read_checkpoint(path: str | Path) -> dict:
                          "other pickled objects could run code when loaded). Torch said: "
                          f"{str(e).splitlines()[0]}") from None
     except (RuntimeError, EOFError) as e:
-        raise ValueError(f"checkpoint={str(path)!r} is not a torch checkpoint file "
+        raise ValueError(f"not a torchnav policy checkpoint: {path} "
                          f"({str(e).splitlines()[0]})") from None
-    if not isinstance(ckpt, dict) or "spec" not in ckpt or "model" not in ckpt:
-        raise ValueError(f"checkpoint={str(path)!r} is not a torchnav policy checkpoint "
-                         "(it needs 'spec' and 'model' entries)")
+    if not isinstance(ckpt, dict) or not isinstance(ckpt.get("spec"), dict) or not \
+            isinstance(ckpt.get("model"), dict):
+        raise ValueError(f"not a torchnav policy checkpoint: {path} (it needs a 'spec' "
+                         "manifest and 'model' weights)")
     return ckpt
+
+
+def stored_spec(ckpt: dict, path: str | Path) -> PolicySpec:
+    """Return the :class:`PolicySpec` a checkpoint's manifest names (a field newer than
+    the file takes its default)."""
+    try:
+        return PolicySpec(**{**PolicySpec().as_dict(), **ckpt["spec"]})
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"not a torchnav policy checkpoint: {path} (its manifest is "
+                         f"unreadable: {e})") from None
+
+
+def check_spec(stored: PolicySpec, expect: PolicySpec, path: str | Path) -> None:
+    """Raise ``ValueError`` if the checkpoint at ``path`` (network ``stored``) is not the
+    network ``expect`` a run asks for, naming what it was built for and what differs.
+
+    >>> check_spec(PolicySpec(network="semexp"), PolicySpec(), "policy.pt")
+    Traceback (most recent call last):
+    ...
+    ValueError: checkpoint='policy.pt' was built for network=semexp, obs=compressed, \
+action=continuous; this run asks for network=resnet18
+    """
+    bad = expect.mismatch(stored.as_dict())
+    if bad:
+        have, want = stored.as_dict(), expect.as_dict()
+        shown = ["network", "obs", "action"] + [k for k in bad
+                                                if k not in ("network", "obs", "action")]
+        built = ", ".join(f"{k}={have[k]}" for k in shown)
+        asks = ", ".join(f"{k}={want[k]}" for k in bad)
+        raise ValueError(f"checkpoint={str(path)!r} was built for {built}; this run asks "
+                         f"for {asks}")
+
+
+def load_weights(ac: ActorCritic, ckpt: dict, path: str | Path) -> None:
+    """Load a checkpoint's ``model`` into ``ac``; weights that do not fit name the file."""
+    try:
+        ac.load_state_dict(ckpt["model"])
+    except RuntimeError as e:
+        s = ac.spec
+        raise ValueError(f"not a torchnav policy checkpoint: {path} (its weights do not fit "
+                         f"the network its manifest names, network={s.network}, obs={s.obs}, "
+                         f"action={s.action}: {str(e).splitlines()[0]})") from None
 
 
 def load_actor_critic(path: str | Path, expect: PolicySpec | None = None) -> ActorCritic:
     """Return the actor-critic stored at ``path``; with ``expect``, its spec must match."""
     ckpt = read_checkpoint(path)
-    stored = {**PolicySpec().as_dict(), **ckpt["spec"]}  # a field newer than the file: default
+    spec = stored_spec(ckpt, path)
     if expect is not None:
-        bad = expect.mismatch(stored)
-        if bad:
-            got = ", ".join(f"{k}={stored[k]!r} (asked {getattr(expect, k)!r})" for k in bad)
-            raise ValueError(f"checkpoint={str(path)!r} holds another network: {got}")
-    ac = ActorCritic(PolicySpec(**stored))  # the spec makes candidates tuples again
-    ac.load_state_dict(ckpt["model"])
+        check_spec(spec, expect, path)
+    ac = ActorCritic(spec)
+    load_weights(ac, ckpt, path)
     return ac
