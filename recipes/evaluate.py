@@ -11,13 +11,13 @@ Configuration: conf/evaluate/ (and the stage groups of conf/stages/). The work i
 
 from __future__ import annotations
 
-import hydra
 from omegaconf import DictConfig
 
 from torchnav.evaluation import evaluate
+from torchnav.recipe_errors import recipe_main
 
 
-@hydra.main(config_path="../conf/evaluate", config_name="evaluate", version_base=None)
+@recipe_main(config_path="../conf/evaluate", config_name="evaluate")
 def main(cfg: DictConfig) -> None:
     print(evaluate(cfg).report)
 

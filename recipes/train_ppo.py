@@ -14,14 +14,14 @@ file per row of the study's policy, test-time, PPO-clipping and height-map table
 
 from __future__ import annotations
 
-import hydra
 import torch
 from omegaconf import DictConfig
 
+from torchnav.recipe_errors import recipe_main
 from torchnav.training import PPOTrainer
 
 
-@hydra.main(config_path="../conf/train_ppo", config_name="train_ppo", version_base=None)
+@recipe_main(config_path="../conf/train_ppo", config_name="train_ppo")
 def main(cfg: DictConfig) -> None:
     torch.set_num_threads(cfg.threads)
     trainer = PPOTrainer(cfg)
