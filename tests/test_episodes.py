@@ -83,6 +83,8 @@ def test_malformed_files_name_the_field(tmp_path):
     cases = {
         "object_category": dict(good, object_category="sofa"),
         "start_position": dict(good, start_position=[0.0, float("nan"), 1.0]),
+        "start_position=.1e.308, 0.0, 1.0. must be 3 numbers within .-10000 m": dict(
+            good, start_position=[1e308, 0.0, 1.0]),
         "start_rotation": dict(good, start_rotation=[0.0, 1.0]),
         "geodesic_distance": dict(good, info={}),
         "floor_id": dict(good, floor_id=-1),

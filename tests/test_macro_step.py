@@ -1,5 +1,6 @@
 """MacroStep: K low-level steps per step, masked early stop, summed rewards, Collector."""
 
+import pytest
 import torch
 from tensordict import TensorDictBase
 from torchrl.collectors import Collector
@@ -99,3 +100,23 @@ def test_after_a_partial_reset_the_inner_loop_sees_every_envs_observation(store)
     assert out["episode_steps"].tolist() == [0, 6]
     for key in ("pose", "episode_steps", "local_map", "local_map_origin", "goal_distance"):
         assert torch.equal(seen[key], out[key]), key
+
+
+def test_a_nan_or_infinite_goal_is_refused_before_any_step(store):
+    from torchnav.nav.local_planner import LocalPlanner
+    from torchnav.perception.semantic_map import SemanticMap
+    from torchnav.sim.render_rgbd import RenderRGBD
+
+    base = ObjectNavEnv("val_mini", num_envs=2, store=store)
+    env = MacroStep(TransformedEnv(base, Compose(
+        RenderRGBD(), SemanticMap(semantic_key="semantic_gt"), LocalPlanner())), steps=3)
+    td = env.reset()
+    goal = td["pose"][:, :2] + 3.0
+    for bad in (float("nan"), float("inf")):
+        with pytest.raises(ValueError, match=rf"^goal_world=\[{bad}, .*\] in env 1: must be "
+                                             "finite"):
+            env.step(td.clone().set(keys.GOAL_WORLD, goal.clone().index_put_(
+                (torch.tensor([1]), torch.tensor([0])), torch.tensor(bad))))
+        assert base.steps.tolist() == [0, 0]  # no low-level step ran on it
+    out = env.step(td.set(keys.GOAL_WORLD, goal))["next"]
+    assert out[keys.MACRO_STEPS].tolist() == [3, 3]

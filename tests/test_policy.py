@@ -119,6 +119,12 @@ def test_candidate_goal_maps_fixed_and_frontier_indices():
     assert torch.equal(front.inv(td)[keys.GOAL], torch.stack([goals[0, 2], goals[1, 1]]))
     with pytest.raises(ValueError, match="goal_index"):
         front.inv(td.set(keys.GOAL_INDEX, torch.tensor([3, 0])))
+    for bad in ([1.7, 0.0], [float("nan"), 1.0]):  # refused, not truncated to 1 or -2**63
+        with pytest.raises(ValueError, match=r"^goal_index=\[(1.7\d*|nan), .*: each must be an "
+                                             "integer in 0..2, not a fraction or NaN"):
+            front.inv(td.set(keys.GOAL_INDEX, torch.tensor(bad)))
+    assert torch.equal(front.inv(td.set(keys.GOAL_INDEX, torch.tensor([2.0, 1.0])))[keys.GOAL],
+                       torch.stack([goals[0, 2], goals[1, 1]]))  # a whole float is an index
     with pytest.raises(ValueError, match="candidates"):
         CandidateGoal([[0.1, 1.5]])
 

@@ -32,8 +32,8 @@ class CandidateGoal(Transform):
         candidates: either the K fixed goals, a (K, 2) sequence of (row, col) fractions of
             the local map, each in [0, 1] (e.g. :func:`corner_candidates`); or an int K >= 1
             to pick among the K per-step ``frontier_goals`` (B, K, 2) of the tensordict.
-            ``goal_index`` becomes a ``Categorical(K)`` action; an index outside 0..K-1 is
-            refused.
+            ``goal_index`` becomes a ``Categorical(K)`` action; an index outside 0..K-1,
+            a fractional or a NaN one is refused.
 
     Examples:
         >>> import torch
@@ -64,7 +64,11 @@ class CandidateGoal(Transform):
             self.k = len(fixed)
 
     def _inv_call(self, td: TensorDictBase) -> TensorDictBase:
-        index = td[keys.GOAL_INDEX].reshape(-1).long()
+        raw = td[keys.GOAL_INDEX].reshape(-1)
+        if raw.is_floating_point() and not bool((raw == raw.round()).all()):  # NaN too
+            raise ValueError(f"goal_index={raw.tolist()}: each must be an integer in "
+                             f"0..{self.k - 1}, not a fraction or NaN")
+        index = raw.long()
         if bool(((index < 0) | (index >= self.k)).any()):
             raise ValueError(f"goal_index={index.tolist()}: each must be in 0..{self.k - 1}")
         if self.fixed is not None:

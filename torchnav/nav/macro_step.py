@@ -37,6 +37,9 @@ class MacroStep(EnvBase):
         steps: low-level steps per high-level step (a positive int).
         reward_key: the reward entry summed over the executed low-level steps.
 
+    A NaN or infinite floating action (``goal_world``) of an env still running is
+    refused by name before any low-level step.
+
     Examples:
         >>> from torchrl.envs import TransformedEnv, Compose
         >>> from torchnav.sim.env import ObjectNavEnv
@@ -90,6 +93,7 @@ class MacroStep(EnvBase):
         if self._last is None:
             raise RuntimeError("MacroStep: reset() before step()")
         actions = tensordict.select(*self.env.action_keys)
+        self._check_finite(actions)
         cur, total, nxt = self._last.clone(False).update(actions), None, None
         start = cur[keys.EPISODE_STEPS]
         for _ in range(self.steps):
@@ -104,6 +108,19 @@ class MacroStep(EnvBase):
         self._last = nxt
         out = nxt.clone(False).set(self.summed_key, total)
         return out.set(keys.MACRO_STEPS, out[keys.EPISODE_STEPS] - start)
+
+    def _check_finite(self, actions: TensorDictBase) -> None:
+        """Refuse a NaN or infinite action (e.g. ``goal_world``) of a live env by name."""
+        live = ~self._last["done"].reshape(self.batch_size[0])
+        for key, value in actions.items(True, True):
+            if not value.is_floating_point():
+                continue
+            bad = live & ~torch.isfinite(value.reshape(live.shape[0], -1)).all(-1)
+            if bool(bad.any()):
+                i = int(torch.nonzero(bad)[0])
+                name = key if isinstance(key, str) else ".".join(key)
+                raise ValueError(f"{name}={value[i].tolist()} in env {i}: must be finite "
+                                 "(a NaN or infinite action)")
 
     def _set_seed(self, seed: int | None) -> None:
         self.env.set_seed(seed)

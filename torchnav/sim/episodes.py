@@ -19,6 +19,7 @@ from torchnav.categories import CATEGORIES, GOAL_CATEGORIES, goal_index
 
 SPLITS = ("train", "val", "val_mini", "multifloor_val")
 FORMAT_VERSION = 1
+MAX_COORDINATE = 1e4  # metres: a start farther out than this is no house's
 
 
 def habitat_position(x: float, y: float, z: float) -> list[float]:
@@ -105,8 +106,9 @@ class Episode:
                 raise ValueError(f"{where}: missing field {key!r} (required: {list(required)})")
         pos = d["start_position"]
         if not (isinstance(pos, list) and len(pos) == 3 and all(
-                isinstance(v, (int, float)) and math.isfinite(v) for v in pos)):
-            raise ValueError(f"{where}: start_position={pos!r} must be 3 finite numbers")
+                isinstance(v, (int, float)) and abs(v) <= MAX_COORDINATE for v in pos)):
+            raise ValueError(f"{where}: start_position={pos!r} must be 3 numbers within "
+                             f"+-{MAX_COORDINATE:g} m")
         rot = d["start_rotation"]
         if not (isinstance(rot, list) and len(rot) == 4 and all(
                 isinstance(v, (int, float)) and math.isfinite(v) for v in rot)):
