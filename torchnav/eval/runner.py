@@ -124,7 +124,18 @@ def iter_episodes(env, policy: Callable[[TensorDictBase], TensorDictBase],
                   num_episodes: int, progress: bool = True) -> Iterator[EpisodeRecord]:
     """Yield each finished episode's record as soon as it ends, ``num_episodes`` in all.
 
-    Episode indices in the source's ``skip`` set (a resumed run) are not handed out.
+    Exactly ``num_episodes`` episodes are handed out: once they are, an env whose episode
+    ends is not restarted but stays idle (frozen, as after done), and envs beyond
+    ``num_episodes`` at the start idle from the first step, so no env runs another copy
+    of an episode. Episode indices in the source's ``skip`` set (a resumed run) are not
+    handed out.
+
+    >>> from torchnav.sim.env import ObjectNavEnv
+    >>> from torchnav.nav.oracle import GeodesicOracle
+    >>> env = ObjectNavEnv("val_mini", num_envs=3)
+    >>> recs = list(iter_episodes(env, GeodesicOracle(env), num_episodes=2, progress=False))
+    >>> sorted(r.episode_index for r in recs), env.steps[2].item()  # env 2 idled
+    ([0, 1], 0)
     """
     base = objectnav_env(env)
     if not base.source.sample:
@@ -134,31 +145,42 @@ def iter_episodes(env, policy: Callable[[TensorDictBase], TensorDictBase],
                              "episodes left to run")
     env, rec = _recorder(env)
     n = base.batch_size[0]
-    done_ids: set[int] = set()
     bar = tqdm(total=num_episodes, disable=not progress, desc="episodes")
     td = env.reset()
-    while len(done_ids) < num_episodes:
+    running = torch.arange(n, device=base.device) < num_episodes  # envs of counted episodes
+    handed, found = int(running.sum()), 0
+    if not bool(running.all()):
+        _idle(base, ~running)
+    while found < num_episodes:
         nxt = env.step(policy(td))["next"]
-        done = nxt["done"].view(n)
+        done = nxt["done"].view(n) & running
         if not bool(done.any()):
             td = nxt
             continue
         for i in torch.nonzero(done).view(-1).tolist():
-            index = int(nxt[keys.EPISODE_INDEX][i])
-            if index in done_ids or len(done_ids) >= num_episodes:
-                continue
-            done_ids.add(index)
             ep = base.episodes[i]
             t = int(nxt[keys.EPISODE_STEPS][i].clamp_max(base.max_steps))
             yield EpisodeRecord(
-                index, ep.episode_id, ep.scene_id, ep.object_category, ep.geodesic_distance,
-                bool(nxt[keys.SUCCESS][i]), rec.distance[i, : t + 1].cpu().clone(),
-                rec.path[i, : t + 1].cpu().clone(), stopped=bool(nxt["terminated"][i]),
+                int(nxt[keys.EPISODE_INDEX][i]), ep.episode_id, ep.scene_id,
+                ep.object_category, ep.geodesic_distance, bool(nxt[keys.SUCCESS][i]),
+                rec.distance[i, : t + 1].cpu().clone(), rec.path[i, : t + 1].cpu().clone(),
+                stopped=bool(nxt["terminated"][i]),
                 goal_seen=bool(rec.seen[i]) if keys.LOCAL_MAP in nxt else None,
                 wrong_floor=int(nxt[keys.STOREY][i]) != ep.floor_id)
+            found += 1
             bar.update(1)
-        td = env.reset(nxt.clone().set("_reset", done[:, None].clone()))
+        restart = done & (done.long().cumsum(0) <= num_episodes - handed)  # the rest idle
+        handed += int(restart.sum())
+        running = (running & ~done) | restart
+        td = (env.reset(nxt.clone().set("_reset", restart[:, None].clone()))
+              if bool(restart.any()) else nxt)
     bar.close()
+
+
+def _idle(base: ObjectNavEnv, envs: torch.Tensor) -> None:
+    """Freeze the episodes of ``envs`` (a mask) as if they had ended: the env takes no
+    step for them (and ``MacroStep`` stops early once only they are left)."""
+    base.ended[envs, 0] = True
 
 
 def run_episodes(env, policy: Callable[[TensorDictBase], TensorDictBase], num_episodes: int,

@@ -1,0 +1,31 @@
+"""torchnav.eval.runner: each episode is run once, spare envs idle at the end of a run."""
+
+import pytest
+
+from torchnav.eval.runner import run_episodes
+from torchnav.nav.oracle import GeodesicOracle
+from torchnav.sim.env import ObjectNavEnv
+
+
+class CountingEnv(ObjectNavEnv):
+    """Counts the low-level steps its live envs take."""
+
+    live_steps = 0
+
+    def _step(self, tensordict):
+        before = int(self.steps.sum())
+        out = super()._step(tensordict)
+        self.live_steps += int(self.steps.sum()) - before
+        return out
+
+
+@pytest.mark.parametrize("num_envs, num_episodes", [(4, 6), (4, 2)])
+def test_spare_envs_idle_instead_of_rerunning_an_episode(store, num_envs, num_episodes):
+    alone = CountingEnv("val_mini", num_envs=1, store=store, max_steps=60)
+    one = run_episodes(alone, GeodesicOracle(alone), num_episodes, progress=False)
+    env = CountingEnv("val_mini", num_envs=num_envs, store=store, max_steps=60)
+    recs = run_episodes(env, GeodesicOracle(env), num_episodes, progress=False)
+    assert [r.as_row() for r in recs] == [r.as_row() for r in one]
+    assert [r.episode_index for r in recs] == list(range(num_episodes))
+    # no env ran a copy of an episode: every live step belongs to a recorded one
+    assert env.live_steps == alone.live_steps == sum(r.num_steps for r in recs)
