@@ -16,10 +16,10 @@ end (``policy.pt`` holds the network alone, for ``recipes/evaluate.py policy=rl`
 ``policy_init.pt`` the untrained one).
 
 Resuming (``resume=true``, same configuration) restores the weights, optimizer,
-schedule, RNG states and counters. With one worker the envs are reseeded from
-(``seed``, iteration) before each iteration, so a resumed run repeats the
-uninterrupted one exactly; worker processes are reseeded the same way when they are
-started, which makes a resumed multi-worker run deterministic but not identical.
+schedule, RNG states and counters. The envs (and, with several workers, each worker's
+torch and numpy RNGs) are reseeded from (``seed``, iteration) before each iteration, so
+a run killed at any point and resumed repeats the uninterrupted one exactly, with one
+worker or several (``tests/test_kill_resume.py``).
 
 The recipe is ``recipes/train_ppo.py``; configuration: ``conf/train_ppo/``.
 """
@@ -205,7 +205,6 @@ class PPOTrainer:
         col = MultiSyncCollector(  # atomic: workers see new weights only once they are sent
             [make_env] * t.workers, self.ac.policy, num_sub_threads=1,
             weight_sync_schemes={"policy": SharedMemWeightSyncScheme(atomic=True)}, **common)
-        col.set_seed(cfg.seed + 1000 * self.iteration)
         return col
 
     def _eval_env(self):
@@ -249,8 +248,11 @@ class PPOTrainer:
                    disable=not self.cfg.progress)
         last: dict[str, float] = {}
         while self.iteration < self.iterations:
+            seed = self.cfg.seed + 1000 * self.iteration  # an iteration's draws: (seed, it)
             if t.workers == 1:
-                collector.env.set_seed(self.cfg.seed + 1000 * self.iteration)
+                collector.env.set_seed(seed)
+            else:  # each worker's envs, torch and numpy RNGs, between two batches
+                collector.set_seed(seed)
             t0 = time.perf_counter()
             batch = next(batches)
             t1 = time.perf_counter()
