@@ -27,7 +27,7 @@ def test_a_crafted_pickle_is_refused_and_its_payload_does_not_run(tmp_path):
     torch.save({"spec": ac.spec.as_dict(), "model": ac.state_dict(),
                 "extra": _Payload(str(marker))}, bad)
     with pytest.raises(ValueError, match="policy.pt' is refused: it is not a torch file of "
-                                         "tensors and plain data"):
+                                         "tensors and plain data.*: it holds os.makedirs$"):
         load_actor_critic(bad)
     assert not marker.exists()
     noise = tmp_path / "noise.pt"
@@ -59,7 +59,8 @@ def test_a_file_that_is_no_policy_checkpoint_is_named(tmp_path):
     torn = tmp_path / "torn.pt"  # a manifest whose weights are another network's
     save_atomic({"spec": resnet.as_dict(), "model": ActorCritic(semexp).state_dict()}, torn)
     with pytest.raises(ValueError, match="torn.pt .its weights do not fit the network its "
-                                         "manifest names, network=resnet18"):
+                                         "manifest names, network=resnet18, obs=compressed, "
+                                         "action=continuous; Missing key"):
         load_actor_critic(torn)
 
 

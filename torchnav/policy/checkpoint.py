@@ -25,6 +25,7 @@ from __future__ import annotations
 import os
 import pickle
 import random
+import re
 import zipfile
 from pathlib import Path
 
@@ -87,10 +88,11 @@ def read_checkpoint(path: str | Path) -> dict:
     try:
         ckpt = torch.load(path, map_location="cpu", weights_only=True)
     except pickle.UnpicklingError as e:
+        found = re.search(r"(?:unsupported GLOBAL|Unsupported global: GLOBAL) (\S+)", str(e))
+        what = f"it holds {found.group(1)}" if found else "torch refused a pickled object"
         raise ValueError(f"checkpoint={str(path)!r} is refused: it is not a torch file of "
                          "tensors and plain data (torchnav checkpoints are; a file holding "
-                         "other pickled objects could run code when loaded). Torch said: "
-                         f"{str(e).splitlines()[0]}") from None
+                         f"other pickled objects could run code when loaded): {what}") from None
     except (RuntimeError, EOFError) as e:
         raise ValueError(f"not a torchnav policy checkpoint: {path} "
                          f"({str(e).splitlines()[0]})") from None
@@ -140,7 +142,14 @@ def load_weights(ac: ActorCritic, ckpt: dict, path: str | Path) -> None:
         s = ac.spec
         raise ValueError(f"not a torchnav policy checkpoint: {path} (its weights do not fit "
                          f"the network its manifest names, network={s.network}, obs={s.obs}, "
-                         f"action={s.action}: {str(e).splitlines()[0]})") from None
+                         f"action={s.action}; {_first_problem(e)})") from None
+
+
+def _first_problem(error: RuntimeError) -> str:
+    """Return the first detail line of a ``load_state_dict`` error, shortened."""
+    lines = [x.strip() for x in str(error).splitlines() if x.strip()]
+    detail = lines[1] if len(lines) > 1 else lines[0]
+    return detail if len(detail) <= 160 else detail[:157] + "..."
 
 
 def load_actor_critic(path: str | Path, expect: PolicySpec | None = None) -> ActorCritic:
