@@ -38,6 +38,7 @@ def test_a_bad_checkpoint_is_one_line_and_debug_shows_the_trace(tmp_path):
     assert run.returncode == 2 and "Traceback" not in run.stderr
     assert run.stderr.strip() == f"error: not a torchnav policy checkpoint: {noise} " \
                                  "(not a torch file)"
+    assert not (tmp_path / "out").exists()  # nothing written: a fixed rerun is not blocked
     for traced in (_recipe("evaluate", *args, "debug=true", cwd=tmp_path),
                    _recipe("evaluate", *args, cwd=tmp_path, HYDRA_FULL_ERROR="1")):
         assert traced.returncode == 1

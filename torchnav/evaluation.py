@@ -114,7 +114,6 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> EvaluationResu
     for k in VOLATILE:
         run_cfg.pop(k)
     run_cfg["eval"].pop("num_episodes")  # a run may be extended
-    results = ResultsStore(Path(cfg.out_dir), run_cfg)
     options = navigation_options(cfg, e.split, e.num_envs, e.macro_steps, e.max_steps,
                                  replan=e.replan, compile=e.compile, video=e.video)
     if cfg.policy.name == "rl":
@@ -128,6 +127,7 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> EvaluationResu
     total = len(source) if e.num_episodes is None else int(e.num_episodes)
     if not 0 < total <= len(source):
         raise ValueError(f"eval.num_episodes={e.num_episodes}: must be in 1..{len(source)}")
+    results = ResultsStore(Path(cfg.out_dir), run_cfg)  # written once the run is checked
     source.skip = {i for i in results.done if i < total} | set(range(total, len(source)))
     todo = total - len(results.done & set(range(total)))
     if results.done:
