@@ -119,6 +119,12 @@ def test_candidate_goal_maps_fixed_and_frontier_indices():
     assert torch.equal(front.inv(td)[keys.GOAL], torch.stack([goals[0, 2], goals[1, 1]]))
     with pytest.raises(ValueError, match="goal_index"):
         front.inv(td.set(keys.GOAL_INDEX, torch.tensor([3, 0])))
+    for bad in ([1.7, 0.0], [float("nan"), 1.0]):  # refused, not truncated to 1 or -2**63
+        with pytest.raises(ValueError, match=r"^goal_index=\[(1.7\d*|nan), .*: each must be an "
+                                             "integer in 0..2, not a fraction or NaN"):
+            front.inv(td.set(keys.GOAL_INDEX, torch.tensor(bad)))
+    assert torch.equal(front.inv(td.set(keys.GOAL_INDEX, torch.tensor([2.0, 1.0])))[keys.GOAL],
+                       torch.stack([goals[0, 2], goals[1, 1]]))  # a whole float is an index
     with pytest.raises(ValueError, match="candidates"):
         CandidateGoal([[0.1, 1.5]])
 
@@ -258,13 +264,15 @@ def test_checkpoint_round_trip_and_wrong_architecture(tmp_path):
     td = _fixed_batch(spec, 2, 1)[:, 0]
     a, b = ac.trunk(td.clone())[keys.HIDDEN], back.trunk(td.clone())[keys.HIDDEN]
     assert torch.equal(a, b)
-    with pytest.raises(ValueError, match="action='discrete'"):
+    with pytest.raises(ValueError, match="built for network=semexp, obs=compressed, "
+                                         "action=discrete; this run asks for action=continuous"):
         load_actor_critic(path, expect=PolicySpec(action="continuous", **SMALL))
     continuous = PolicySpec(**SMALL)
     old = {k: v for k, v in continuous.as_dict().items() if k != "goal_distribution"}
     save_atomic({"spec": old, "model": ActorCritic(continuous).state_dict()}, path)
     assert load_actor_critic(path, expect=continuous).spec == continuous  # stored before
-    with pytest.raises(ValueError, match="goal_distribution='beta' .asked 'sigmoid_gaussian'"):
+    with pytest.raises(ValueError, match="goal_distribution=beta; this run asks for "
+                                         "goal_distribution=sigmoid_gaussian"):
         load_actor_critic(path, expect=PolicySpec(goal_distribution="sigmoid_gaussian",
                                                   **SMALL))
     torch.save({"weights": 1}, tmp_path / "other.pt")

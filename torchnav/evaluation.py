@@ -39,7 +39,7 @@ from torchnav.eval.results_store import ResultsStore
 from torchnav.eval.runner import iter_episodes, objectnav_env
 from torchnav.eval.summary import write_summary
 from torchnav.policy.actor_critic import ActorCritic
-from torchnav.policy.checkpoint import load_actor_critic
+from torchnav.policy.checkpoint import load_actor_critic, seed_all
 from torchnav.recipe_config import check_config
 from torchnav.sim.house import GENERATOR_VERSION
 from torchnav.sim.scene_store import SceneStore
@@ -117,13 +117,12 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> EvaluationResu
         raise ValueError(f"eval.success_rule={e.success_rule!r}, but the scene cache passed "
                          f"uses {store.success_rule!r}")
     torch.set_num_threads(cfg.threads)
-    torch.manual_seed(cfg.seed)
+    seed_all(cfg.seed)
     run_cfg = OmegaConf.to_container(cfg, resolve=True)
     for k in VOLATILE:
         run_cfg.pop(k)
     run_cfg["eval"].pop("num_episodes")  # a run may be extended
     run_cfg["benchmark_version"] = GENERATOR_VERSION
-    results = ResultsStore(Path(cfg.out_dir), run_cfg)
     options = navigation_options(cfg, e.split, e.num_envs, e.macro_steps, e.max_steps,
                                  replan=e.replan, compile=e.compile, video=e.video)
     if cfg.policy.name == "rl":
@@ -137,6 +136,7 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> EvaluationResu
     total = len(source) if e.num_episodes is None else int(e.num_episodes)
     if not 0 < total <= len(source):
         raise ValueError(f"eval.num_episodes={e.num_episodes}: must be in 1..{len(source)}")
+    results = ResultsStore(Path(cfg.out_dir), run_cfg)  # written once the run is checked
     source.skip = {i for i in results.done if i < total} | set(range(total, len(source)))
     todo = total - len(results.done & set(range(total)))
     if results.done:
