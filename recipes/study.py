@@ -17,10 +17,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
+from torchnav.recipe_errors import recipe_main
 from torchnav.study.launch import check_jobs, launch
 from torchnav.study.plan import StudySettings, study_jobs, study_root
 from torchnav.study.report import write_report
@@ -38,20 +38,17 @@ def settings_of(cfg: DictConfig) -> StudySettings:
                          tuple(c["rl_seeds"]), c["out_root"], c["threads"])
 
 
-@hydra.main(config_path="../conf/study/recipe", config_name="study", version_base=None)
+@recipe_main(config_path="../conf/study/recipe", config_name="study")
 def main(cfg: DictConfig) -> None:
     table_dir = Path(cfg.table_dir) if cfg.table_dir else TABLE_DIR
-    try:
-        tables = selected_tables(cfg.table, table_dir)
-    except ValueError as e:
-        raise SystemExit(str(e)) from None
+    tables = selected_tables(cfg.table, table_dir)
     settings = settings_of(cfg)
     jobs = study_jobs(settings, tables)
     if cfg.job is not None:  # one job of the multirun
         from torchnav.study.jobs import run_job
         by_name = {j.name: j for j in jobs}
         if cfg.job not in by_name:
-            raise SystemExit(f"job={cfg.job!r} is not a job of table={cfg.table}")
+            raise ValueError(f"job={cfg.job!r} is not a job of table={cfg.table}")
         print(run_job(by_name[cfg.job]))
         return
     if cfg.status:
@@ -60,10 +57,7 @@ def main(cfg: DictConfig) -> None:
         return
     failed = None
     if not cfg.report:
-        try:
-            check_jobs(jobs)
-        except ValueError as e:
-            raise SystemExit(str(e)) from None
+        check_jobs(jobs)
         keep = [o for o in HydraConfig.get().overrides.task if o.split("=")[0] not in MODES]
         args = (keep, cfg.launcher, cfg.jobs, list(cfg.launcher_overrides))
         try:

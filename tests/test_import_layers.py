@@ -1,8 +1,8 @@
 """The package's import layers: no module imports one of a higher layer, and no circles.
 
 sim < perception < nav / enhance / rewards < eval / policy < viz < chains
-< evaluation / training / recipe_config / human, over the base modules (keys,
-categories, ...) that everything may import. Imports inside functions count as well.
+< evaluation / training / recipe_config / recipe_errors / human / study, over the base
+modules (keys, categories, ...) that everything may import. Imports inside functions count as well.
 """
 
 import ast
@@ -20,7 +20,7 @@ LAYERS = (
     {"eval", "policy"},
     {"viz"},
     {"chains"},
-    {"evaluation", "training", "recipe_config", "human", "study"},
+    {"evaluation", "training", "recipe_config", "recipe_errors", "human", "study"},
 )
 
 
