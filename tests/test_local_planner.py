@@ -127,3 +127,14 @@ def test_lazy_replanning_path_lengths_match_replanning_every_step(store):
 def test_planner_rejects_unknown_replan_mode():
     with pytest.raises(ValueError, match="replan"):
         LocalPlanner(replan="sometimes")
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_planner_names_a_non_finite_goal(bad):
+    env = TransformedEnv(ObjectNavEnv("val_mini", num_envs=2), Compose(
+        RenderRGBD(), SemanticMap(semantic_key="semantic_gt"), LocalPlanner()))
+    td = env.reset()
+    goal = td["pose"][:, :2] + 3.0
+    goal[1, 0] = bad
+    with pytest.raises(ValueError, match=r"goal_world must be finite.*envs \[1\]"):
+        env.step(td.set("goal_world", goal))

@@ -301,7 +301,13 @@ class LocalPlanner(StatefulTransform):
             for dc in (-1, 0, 1):
                 trav[rows, (here[:, 0] + dr).clamp(0, m - 1), (here[:, 1] + dc).clamp(0, m - 1)] \
                     = True
-        goal_rc = self._cells(td[keys.GOAL_WORLD][:, None], origin)[:, 0]
+        goal_world = td[keys.GOAL_WORLD]
+        bad = ~torch.isfinite(goal_world).all(-1)
+        if bool(bad.any()):
+            raise ValueError(f"{keys.GOAL_WORLD} must be finite world x, y (m); envs "
+                             f"{bad.nonzero().flatten().tolist()} got "
+                             f"{goal_world[bad].tolist()}")
+        goal_rc = self._cells(goal_world[:, None], origin)[:, 0]
         goal, found = self._goal_cells(lm, td[keys.GOAL_CATEGORY], goal_rc)
         need = self._needs_plan(trav, goal, here, moved)
         if bool(need.any()):
