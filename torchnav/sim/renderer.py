@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import torch
+from torch._dynamo.eval_frame import _debug_get_cache_entry_list
 
 from torchnav.categories import BACKGROUND
 from torchnav.sim.camera import Camera
@@ -35,6 +36,8 @@ _LIGHT = (0.45, 0.3)
 _TEXTURE_BASE = LABEL_LIMITS["texture"]
 _LABEL_BASE = _TEXTURE_BASE * LABEL_LIMITS["semantic"]  # label = instance * 256 + ...
 _ATTRIBUTES = 7  # carried through compositing: nx, ny, r, g, b, texture scale, label
+_STAGE_NAMES = ("columns", "image", "crowded_columns", "column_chunk", "shade", "unpack_rgb",
+                "prim_table", "band_visibility")
 _BAND_SIZES = sorted({2 ** i for i in range(4, 31)} | {3 * 2 ** i for i in range(3, 30)})
 
 
@@ -175,12 +178,12 @@ def _candidate_fields(table, idx, valid, ox, oy, dx, dy):
             nx, ny, *rows[7:]]
 
 
-def _columns(table, bands, band_table, holes, storey_z, building_z, pose, cam_z, storey, dx,
-             dy, s_top, s_bottom, k: int):
+def _columns(band_table, holes, storey_z, building_z, pose, cam_z, storey, dx, dy, s_top,
+             s_bottom, k: int):
     """Candidates of every column and the first ``k`` of each in prism order (B, K, W).
 
-    ``bands`` (B, NB, Pb) and ``band_table`` (B, 12, NB, Pb): the prisms each band of
-    columns may see (:func:`band_prims`). Work is laid out (B, NB, Pb, bw), columns
+    ``band_table`` (B, 12, NB, Pb): the rows of the prisms each band of columns may see
+    (:func:`band_prims`, in prism order). Work is laid out (B, NB, Pb, bw), columns
     innermost, so reductions over prisms vectorise across columns. Returns the candidate
     fields (F, B, K, W), the band-local candidate keys (B, NB, Pb, bw) (the prism's
     band index as float, Pb where not a candidate) and the (B, W) candidate count.
@@ -189,7 +192,7 @@ def _columns(table, bands, band_table, holes, storey_z, building_z, pose, cam_z,
     ``s_bottom`` the rise per metre of the columns' top and bottom rays, broadcasting to
     (B, NB, 1, bw).
     """
-    bsz, nb, num = bands.shape
+    bsz, _, nb, num = band_table.shape
     ox, oy = pose[:, 0], pose[:, 1]
     prims = band_table[..., None].unbind(1)  # 12 x (B, NB, Pb, 1)
     t_in, _, hit = _footprints(prims, ox.view(-1, 1, 1, 1), oy.view(-1, 1, 1, 1),
@@ -215,10 +218,12 @@ def _columns(table, bands, band_table, holes, storey_z, building_z, pose, cam_z,
         idx.append(prev)
     key = torch.where(t_hit <= t_occ, p, float(num))
     local = torch.cat(idx, 2).long()  # (B, NB, K, bw)
-    glob = bands.gather(2, local.clamp_max(num - 1).flatten(2)).view_as(local)
+    # each candidate's row in the bands' table (not the scene's: no graph per capacity)
+    slot = local.clamp_max(num - 1) + torch.arange(nb, device=pose.device)[:, None, None] * num
     valid = (local < num).transpose(1, 2).reshape(bsz, k, -1)
-    fields = _candidate_fields(table, glob.transpose(1, 2).reshape(bsz, k, -1), valid,
-                               ox[:, None, None], oy[:, None, None], dx[:, None], dy[:, None])
+    fields = _candidate_fields(band_table.flatten(2), slot.transpose(1, 2).reshape(bsz, k, -1),
+                               valid, ox[:, None, None], oy[:, None, None], dx[:, None],
+                               dy[:, None])
     count = (key < num).sum(2).view(bsz, -1)
     return torch.stack(fields), key, count  # contiguous fields vectorise
 
@@ -352,18 +357,18 @@ def _overflow_columns(key, bands, count, k: int):
     return ob, ow, count[ob, ow][:, None], order
 
 
-def _crowded_columns(table, order, eb, band, width: int, holes, storey_z, building_z, pose,
-                     cam_z, storey, dx, dy, s_top, s_bottom, k: int):
+def _crowded_columns(table, wide, eb, band, holes, storey_z, building_z, pose, cam_z, storey,
+                     dx, dy, s_top, s_bottom, k: int):
     """:func:`_columns` for the bands ``(eb, band)`` that saw more prisms than the first
-    pass held, one band per row, from the first ``width`` prisms of their ``order``
-    (:class:`BandPrisms`); returns its results and those prisms (Nb, 1, width). Compiled
-    on its own, with a dynamic Nb (the number of crowded bands varies)."""
-    bsz, nb, _ = order.shape
-    wide, rows = order[eb, band, None, :width], table[eb]
+    pass held, one band per row, from their prisms ``wide`` (Nb, 1, width), in prism
+    order. Compiled on its own, with a dynamic Nb (the number of crowded bands varies),
+    width and capacity."""
+    bsz, nb = pose.shape[0], s_top.shape[1]
+    rows = table[eb]
     dx, dy = (d.view(bsz, nb, -1)[eb, band] for d in (dx, dy))
-    return *_columns(rows, wide, rows.gather(2, wide.expand(-1, rows.shape[1], -1))[:, :, None],
-                     holes[eb], storey_z[eb], building_z[eb], pose[eb], cam_z[eb], storey[eb],
-                     dx, dy, s_top[0, band, None], s_bottom[0, band, None], k), wide
+    return _columns(rows.gather(2, wide.expand(-1, rows.shape[1], -1))[:, :, None], holes[eb],
+                    storey_z[eb], building_z[eb], pose[eb], cam_z[eb], storey[eb], dx, dy,
+                    s_top[0, band, None], s_bottom[0, band, None], k)
 
 
 def _padded(idx: torch.Tensor, width: int) -> torch.Tensor:
@@ -405,18 +410,30 @@ class Renderer:
         self.camera, self.settings = camera, settings
         self._rays: dict[torch.device, Rays] = {}
         self._band_size: dict[int, int] = {}  # batch -> prisms per band, only grows
-        self._crowded_size: dict[int, int] = {}  # the same for crowded bands (compiles
-        # stay few and early: a size first seen late would compile inside a timed run)
         stages = (_columns, _image, _crowded_columns, _column_chunk, _shade, _unpack_rgb,
                   prim_table, band_visibility)
         if compile:  # _columns static: dynamic shapes ran it 2x slower; its prisms per
-            # band only grow (few recompiles). _crowded_columns: static but for the number
-            # of crowded bands (20% faster than all dynamic). The rest see any column count.
+            # band only grow and the scene capacity takes few classes (few recompiles).
+            # _crowded_columns: static but for the number of crowded bands and the
+            # capacity (20% faster than all dynamic). The re-rendered columns, of any
+            # count and capacity: dynamic from the first call (one graph, not one per
+            # house). The rest: automatic dynamic (at most one recompile per stage).
             stages = (torch.compile(_columns, dynamic=False),
                       torch.compile(_image), torch.compile(_crowded_columns, dynamic=False),
-                      *(torch.compile(f) for f in stages[3:]))
+                      torch.compile(_column_chunk, dynamic=True),
+                      torch.compile(_shade, dynamic=True),
+                      *(torch.compile(f) for f in stages[5:]))
+        self._stage_fns = stages
         (self._columns, self._image, self._crowded_columns, self._column_chunk, self._shade,
          self._unpack_rgb, self._prim_table, self._band_visibility) = stages
+
+    def compiled_graphs(self) -> dict[str, int]:
+        """Return the graphs compiled so far in this process for each stage (0 each when
+        not compiled; stages are shared by the renderers of a process)."""
+        if not hasattr(self._columns, "_torchdynamo_orig_callable"):
+            return dict.fromkeys(_STAGE_NAMES, 0)
+        return {name: len(_debug_get_cache_entry_list(fn._torchdynamo_orig_callable.__code__))
+                for name, fn in zip(_STAGE_NAMES, self._stage_fns, strict=True)}
 
     def __call__(self, sb: SceneBatch, pose: torch.Tensor, cam_z: torch.Tensor,
                  storey: torch.Tensor) -> dict[str, torch.Tensor]:
@@ -444,22 +461,21 @@ class Renderer:
         dx, dy = torch.cos(ang).float(), torch.sin(ang).float()
         slopes = rays.slopes[0].view(1, nb, 1, bw), rays.slopes[-1].view(1, nb, 1, bw)
         fields, key, count = self._columns(
-            table, culled.prims, culled.table, sb.holes, sb.storey_z, sb.building_z, pose,
+            culled.table, sb.holes, sb.storey_z, sb.building_z, pose,
             cam_z, storey, dx, dy, *slopes, k)
-        eb, band = torch.nonzero(culled.seen > size, as_tuple=True)
+        # copies: views into nonzero's result would guard on their storage offset
+        eb, band = (i.clone() for i in torch.nonzero(culled.seen > size, as_tuple=True))
         count = count.view(bsz, nb, bw).index_put((eb, band), torch.zeros((), dtype=count.dtype))
         over = [_overflow_columns(key, culled.prims, count.view(bsz, -1), k)]
         if eb.numel():  # the crowded bands again, from all the prisms they see
             if eb.numel() == 1:  # a dynamic size of 1 would be specialised (a recompile)
                 eb, band = eb.repeat(2), band.repeat(2)
-            for t, dim in ((eb, 0), (band, 0), (table, 2), (culled.order, 2)):  # and P: the
-                torch._dynamo.mark_dynamic(t, dim)  # capacity grows with the houses seen
-            width = max(_table_size(culled.most, sb.capacity),
-                        min(self._crowded_size.get(bsz, 0), sb.capacity))
-            self._crowded_size[bsz] = width
-            more, key, count, wide = self._crowded_columns(
-                table, culled.order, eb, band, width, sb.holes,
-                sb.storey_z, sb.building_z, pose, cam_z, storey, dx, dy, *slopes, k)
+            wide = culled.order[eb, band, None, :_table_size(culled.most, sb.capacity)]
+            for t, dim in ((eb, 0), (band, 0), (table, 2), (wide, 0), (wide, 2)):  # and P:
+                torch._dynamo.mark_dynamic(t, dim)  # the capacity grows with the houses
+            more, key, count = self._crowded_columns(
+                table, wide, eb, band, sb.holes, sb.storey_z, sb.building_z, pose, cam_z,
+                storey, dx, dy, *slopes, k)
             fields.view(*fields.shape[:3], nb, bw)[:, eb, :, band] = more.transpose(0, 1)
             ob, ow, n, order = _overflow_columns(key, wide, count, k)
             over.append((eb[ob], band[ob] * bw + ow, n, order))
@@ -468,6 +484,8 @@ class Renderer:
         chunked = -(-max(o[3].shape[1] for o in over) // k) * k  # a multiple of k
         ob, ow, n = (torch.cat([o[i] for o in over]) for i in range(3))
         order = torch.cat([_padded(o[3], chunked) for o in over])
+        if ob.numel() == 1:  # one column twice: a size of 1 would be specialised
+            ob, ow, n, order = (t.repeat(2, *([1] * (t.dim() - 1))) for t in (ob, ow, n, order))
         if ob.numel():  # re-render the columns the first pass could not finish
             rows = table[ob]
             ray = (pose[ob, 0, None], pose[ob, 1, None], cam_z[ob, None], dx[ob, ow, None],
