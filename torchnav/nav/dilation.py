@@ -50,9 +50,12 @@ def disk_dilation(mask: torch.Tensor, radius: int, rectangles: int = 4) -> torch
         return mask.clone()
     steps = _half_widths(radius)
     pick = sorted({round(i * radius / max(1, rectangles - 1)) for i in range(rectangles)})
-    x = mask.to(torch.uint8)
-    out = torch.zeros_like(x)
-    for a in pick:
-        _, w = steps[a]
-        out = torch.maximum(out, _sliding_max(_sliding_max(x, a, 1), w, 2))
+    # a rectangle inside a taller one of the same width adds nothing
+    pick = [a for i, a in enumerate(pick) if all(steps[b][1] < steps[a][1] for b in pick[i + 1:])]
+    rows, done = mask.to(torch.uint8), 0
+    out = None
+    for a in pick:  # sliding maxima compose: half a = half done, then half a - done
+        rows, done = _sliding_max(rows, a - done, 1), a
+        wide = _sliding_max(rows, steps[a][1], 2)
+        out = wide if out is None else torch.maximum(out, wide)
     return out > 0

@@ -296,11 +296,10 @@ class LocalPlanner(StatefulTransform):
         here = self._cells(pose[:, None, :2], origin)[:, 0].clamp(0, m - 1)
         obstacle = disk_dilation(lm[:, OBSTACLE] > 0, self.obs_r)
         trav = (~obstacle & ~self.collision_map) | (lm[:, PAST] > 0)
-        rows = torch.arange(b, device=dev)
-        for dr in (-1, 0, 1):
-            for dc in (-1, 0, 1):
-                trav[rows, (here[:, 0] + dr).clamp(0, m - 1), (here[:, 1] + dc).clamp(0, m - 1)] \
-                    = True
+        step = torch.arange(-1, 2, device=dev)  # the agent's 3 x 3 cells, one write
+        trav[torch.arange(b, device=dev)[:, None, None],
+             (here[:, 0, None, None] + step[:, None]).clamp(0, m - 1),
+             (here[:, 1, None, None] + step).clamp(0, m - 1)] = True
         goal_world = td[keys.GOAL_WORLD]
         bad = ~torch.isfinite(goal_world).all(-1)
         if bool(bad.any()):
@@ -337,11 +336,12 @@ class LocalPlanner(StatefulTransform):
         stg = cells[rows, best]
         delta = (stg - here).flip(-1).float()  # (dx, dy) in cells
         action = heading_action(delta, pose[:, 2], self.turn)
-        goal_xy = self.goal_cells.flatten(1).float().argmax(1)
         unreachable = ~torch.isfinite(d_here)
-        fallback = torch.stack([goal_xy % m, goal_xy // m], -1) - here.flip(-1)
-        action = torch.where(unreachable, heading_action(fallback.float(), pose[:, 2],
-                                                         self.turn), action)
+        if bool(unreachable.any()):  # head for the first goal cell
+            goal_xy = self.goal_cells.flatten(1).float().argmax(1)
+            fallback = torch.stack([goal_xy % m, goal_xy // m], -1) - here.flip(-1)
+            action = torch.where(unreachable, heading_action(fallback.float(), pose[:, 2],
+                                                             self.turn), action)
         self.goal_distance = d_here
         return torch.where(found & (d_here <= self.stop_distance), STOP, action)
 
