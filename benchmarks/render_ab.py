@@ -50,16 +50,18 @@ def renderer_at(rev: str):
 
 
 def ab_fps(base, store, scenes, batch: int, width: int, rounds: int,
-           settings: current.RenderSettings) -> tuple[list, list]:
-    """Return frames/s per round of the base and the current renderer."""
+           settings: current.RenderSettings) -> tuple[list, list, list]:
+    """Return frames/s per round of the base and the current renderer, and the seconds
+    each spent in its 12 warm-up frames (compilation)."""
     pose, cam_z, houses = _poses(store, scenes, batch, np.random.default_rng(1))
     sb = SceneBatch.empty(batch, 64, torch.device("cpu")).write(torch.arange(batch), houses)
     storey = torch.zeros(batch, dtype=torch.long)
     cam = Camera(width, width * 3 // 4)
     pair = (base.Renderer(cam, compile=True), current.Renderer(cam, settings, compile=True))
+    warm = [0.0, 0.0]
     for _ in range(12):
         pose[:, 2] += 1.1
-        a, b = (r(sb, pose, cam_z, storey) for r in pair)
+        a, b = (_timed(r, warm, i, sb, pose, cam_z, storey) for i, r in enumerate(pair))
         bad = [k for k in a if not torch.equal(a[k], b[k])]
         if bad:
             raise AssertionError(f"outputs differ from the base renderer: {bad}")
@@ -72,7 +74,14 @@ def ab_fps(base, store, scenes, batch: int, width: int, rounds: int,
                 pose[:, 2] += 0.5
                 r(sb, pose, cam_z, storey)
             out.append(batch * reps / (time.perf_counter() - t0))
-    return fps
+    return (*fps, warm)
+
+
+def _timed(fn, spent: list, i: int, *args):
+    t0 = time.perf_counter()
+    out = fn(*args)
+    spent[i] += time.perf_counter() - t0
+    return out
 
 
 def main() -> None:
@@ -95,12 +104,15 @@ def main() -> None:
              f"{args.width}x{args.width * 3 // 4}, {args.rounds} interleaved rounds; "
              f"current: {settings}; outputs bit-identical)", "",
              "| B | base frames/s (best) | current frames/s (best) | ratio of bests | "
-             "median ratio per round |", "|---|---|---|---|---|"]
+             "median ratio per round (spread) | warm-up s (base, current) |",
+             "|---|---|---|---|---|---|"]
     for batch in args.batch:
-        old, new = ab_fps(base, store, scenes, batch, args.width, args.rounds, settings)
+        old, new, warm = ab_fps(base, store, scenes, batch, args.width, args.rounds, settings)
+        ratios = np.divide(new, old)
         lines.append(f"| {batch} | {max(old):.0f} | {max(new):.0f} | "
-                     f"{max(new) / max(old):.2f} | "
-                     f"{float(np.median(np.divide(new, old))):.2f} |")
+                     f"{max(new) / max(old):.2f} | {float(np.median(ratios)):.2f} "
+                     f"({ratios.min():.2f}..{ratios.max():.2f}) | "
+                     f"{warm[0]:.0f}, {warm[1]:.0f} |")
         print(lines[-1], flush=True)
     text = "\n".join(lines) + "\n"
     RESULTS.parent.mkdir(exist_ok=True)
