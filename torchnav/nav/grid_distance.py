@@ -8,6 +8,13 @@ Each grid is solved by Dijkstra's algorithm on the grid itself (a binary heap, n
 graph to build), compiled with numba (2-5x faster than scipy's csgraph on the CSR
 graph of the grid, whose construction alone cost as much as the search).
 
+On an accelerator the same fields come from :func:`relaxed_distance_fields`, a batched
+Bellman-Ford relaxation written in torch (every sweep relaxes all cells from their 8
+neighbours at once; it stops when a sweep changes nothing), so the grids never leave
+the device. ``distance_fields(..., solver="auto")`` picks it for non-CPU tensors; the
+CPU default stays the numba search. Both give the same shortest-path sums; the torch
+one adds them in float32 (a few 1e-5 m on a 240-cell map).
+
 >>> import torch
 >>> trav = torch.ones(1, 5, 5, dtype=torch.bool); trav[0, 1:4, 2] = False
 >>> goal = torch.zeros(1, 5, 5, dtype=torch.bool); goal[0, 2, 4] = True
@@ -90,16 +97,66 @@ def _dijkstra_batch(free: np.ndarray, goal: np.ndarray, limit: np.ndarray,
         _dijkstra(free[k], goal[k], limit[k], out[k])
 
 
+SOLVERS = ("auto", "numba", "torch")
+_MOVES = ((0, 1), (1, 0), (0, -1), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1))
+
+
+def relaxed_distance_fields(free: torch.Tensor, goal: torch.Tensor, limit: torch.Tensor,
+                            check_every: int = 16, max_sweeps: int | None = None
+                            ) -> torch.Tensor:
+    """Return (R, M, M) float32 distances in cells by batched relaxation on ``free``'s device.
+
+    ``free`` (traversable or goal) and ``goal`` are (R, M, M) bool, ``limit`` (R,)
+    cells (inf: none). Each sweep sets every free cell to the least of its value and
+    each neighbour's value plus the move's cost (a diagonal only where both cells
+    beside it are free), then drops values beyond the limit; after ``check_every``
+    sweeps the host checks once whether anything changed (the only synchronisation),
+    and stops at convergence or after ``max_sweeps`` (default: M * M, past any path).
+
+    >>> free = torch.ones(1, 3, 3, dtype=torch.bool); goal = torch.zeros_like(free)
+    >>> goal[0, 0, 0] = True
+    >>> relaxed_distance_fields(free, goal, torch.tensor([math.inf]))[0, 2].tolist()
+    [2.0, 2.4142136573791504, 2.8284270763397217]
+    """
+    r, m = free.shape[0], free.shape[-1]
+    pad = torch.nn.functional.pad
+    fp = pad(free, (1, 1, 1, 1), value=False)
+    moves = []
+    for dr, dc in _MOVES:  # pull from u = v - (dr, dc); corners (r, c - dc), (r - dr, c)
+        ok = free & fp[:, 1 - dr:1 - dr + m, 1 - dc:1 - dc + m]
+        if dr and dc:
+            ok = ok & fp[:, 1:1 + m, 1 - dc:1 - dc + m] & fp[:, 1 - dr:1 - dr + m, 1:1 + m]
+        moves.append((dr, dc, ok, math.sqrt(2) if dr and dc else 1.0))
+    inf = torch.tensor(math.inf, device=free.device)
+    cap = limit.to(device=free.device, dtype=torch.float32)[:, None, None]
+    field = torch.where(goal, 0.0, inf).float()
+    for sweep in range(1, (max_sweeps or m * m) + 1):
+        dp = pad(field, (1, 1, 1, 1), value=math.inf)
+        best = field
+        for dr, dc, ok, cost in moves:
+            pulled = dp[:, 1 - dr:1 - dr + m, 1 - dc:1 - dc + m] + cost
+            best = torch.minimum(best, torch.where(ok, pulled, inf))
+        best = torch.where(best > cap, inf, best)
+        if sweep % check_every == 0 and torch.equal(best, field):
+            break
+        field = best
+    return field
+
+
 def distance_fields(traversable: torch.Tensor, goal: torch.Tensor, resolution: float = 0.05,
-                    limit: torch.Tensor | None = None) -> torch.Tensor:
+                    limit: torch.Tensor | None = None, solver: str = "auto") -> torch.Tensor:
     """Return (R, M, M) float32 distances in metres (inf where no goal is reachable).
 
     ``traversable`` and ``goal`` are (R, M, M) bool on any device; a grid without goal
     cells gets an all-inf field. With ``limit`` (R,) metres, a grid's search stops at
     its limit: cells farther from the goal read inf, nearer ones are exact (Dijkstra
     settles cells in order of distance), which saves the search of the far side of
-    the map.
+    the map. ``solver``: ``"numba"`` (exact Dijkstra on the CPU, the tensors' round
+    trip included), ``"torch"`` (:func:`relaxed_distance_fields` on the tensors' device)
+    or ``"auto"`` (torch for non-CPU tensors, numba on the CPU).
     """
+    if solver not in SOLVERS:
+        raise ValueError(f"solver={solver!r}; allowed: {list(SOLVERS)}")
     if traversable.shape != goal.shape or traversable.dim() != 3 or \
             traversable.shape[-1] != traversable.shape[-2]:
         raise ValueError(f"traversable {tuple(traversable.shape)} and goal "
@@ -107,6 +164,10 @@ def distance_fields(traversable: torch.Tensor, goal: torch.Tensor, resolution: f
     n_grids, m = traversable.shape[0], traversable.shape[-1]
     if limit is not None and limit.shape != (n_grids,):
         raise ValueError(f"limit {tuple(limit.shape)} must be ({n_grids},)")
+    if solver == "torch" or (solver == "auto" and traversable.device.type != "cpu"):
+        cells = torch.full((n_grids,), math.inf, device=traversable.device) if limit is None \
+            else limit.to(traversable.device).float() / resolution
+        return relaxed_distance_fields(traversable | goal, goal, cells) * resolution
     goal_np = goal.cpu().contiguous().numpy()
     free = (traversable.cpu() | goal.cpu()).contiguous().numpy()
     cells = np.full(n_grids, np.inf) if limit is None else \
