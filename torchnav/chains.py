@@ -29,6 +29,7 @@ import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+import torch
 from omegaconf import DictConfig, OmegaConf
 from tensordict.nn import TensorDictModuleBase
 from torchrl.envs import Compose, ExcludeTransform, Transform, TransformedEnv
@@ -60,8 +61,47 @@ from torchnav.viz.episode_video import EpisodeVideo
 
 HEAVY_KEYS = (keys.RGB, keys.DEPTH, keys.SEMANTIC, keys.SEMANTIC_GT, keys.INSTANCE_GT,
               keys.LOCAL_MAP, keys.GLOBAL_MAP)  # what no policy reads: frames, raw maps
+DEVICES = ("auto", "cpu", "cuda")  # auto: cuda when torch sees one, else cpu
 POLICIES = ("frontier", "frontier_nearest", "frontier_farthest", "corner", "corner_unexplored",
             "random")
+
+
+def torch_device(device: str) -> torch.device:
+    """Return the torch device a ``device`` option (one of :data:`DEVICES`) names.
+
+    ``auto`` is ``cuda`` when torch sees a GPU, else ``cpu``; ``cuda`` without one is
+    refused with a ``ValueError`` naming the option.
+
+    >>> torch_device("cpu")
+    device(type='cpu')
+    >>> torch_device("tpu")
+    Traceback (most recent call last):
+    ...
+    ValueError: device='tpu'; allowed: ['auto', 'cpu', 'cuda']
+    """
+    if device not in DEVICES:
+        raise ValueError(f"device={device!r}; allowed: {list(DEVICES)}")
+    if device == "auto":
+        device = "cuda" if torch.cuda.is_available() else "cpu"
+    if device == "cuda" and not torch.cuda.is_available():
+        raise ValueError("device='cuda' but this torch sees no CUDA GPU "
+                         f"(torch {torch.__version__}, built for CUDA "
+                         f"{torch.version.cuda or 'none'}); use device=cpu or device=auto")
+    return torch.device(device)
+
+
+def device_entry(run_cfg: dict, device: torch.device) -> dict:
+    """Set a stored run config's ``device`` to the device type it runs on, leaving it out
+    on the CPU (today's runs, stored without one, stay resumable); return ``run_cfg``.
+
+    >>> cpu, gpu = torch.device("cpu"), torch.device("cuda")
+    >>> device_entry({"device": "auto"}, cpu), device_entry({"device": "auto"}, gpu)
+    ({}, {'device': 'cuda'})
+    """
+    run_cfg.pop("device", None)
+    if device.type != "cpu":
+        run_cfg["device"] = device.type
+    return run_cfg
 
 
 @dataclass(frozen=True)
@@ -87,6 +127,8 @@ class NavigationOptions:
         seed: seed of the env, its episode sampling and its noise.
         video: record env 0's first episode (an ``EpisodeVideo`` after the planner).
         num_scenes: restrict a sampled split to its first houses (None: all).
+        device: where the simulator, renderer, detector, map and planner run (one of
+            :data:`DEVICES`; the planner solves its fields on the device too).
 
     Examples:
         >>> from torchnav.env_layers import transforms_of
@@ -125,6 +167,7 @@ class NavigationOptions:
     seed: int = 0
     video: bool = False
     num_scenes: int | None = None
+    device: str = "cpu"
 
     def __post_init__(self) -> None:
         for name in ("num_envs", "macro_steps", "max_steps"):
@@ -133,6 +176,8 @@ class NavigationOptions:
                 raise ValueError(f"{name}={value!r} must be a positive int")
         if self.replan not in REPLAN:
             raise ValueError(f"replan={self.replan!r}; allowed: {list(REPLAN)}")
+        if self.device not in DEVICES:
+            raise ValueError(f"device={self.device!r}; allowed: {list(DEVICES)}")
 
 
 def navigation_env(options: NavigationOptions, top: Sequence[Transform] = (),
@@ -146,8 +191,10 @@ def navigation_env(options: NavigationOptions, top: Sequence[Transform] = (),
         store: a scene cache shared between envs of one process.
     """
     o = options
+    device = torch_device(o.device)
     source = EpisodeSource(o.split, store or SceneStore(), o.seed, num_scenes=o.num_scenes)
-    base = ObjectNavEnv(num_envs=o.num_envs, max_steps=o.max_steps, seed=o.seed, source=source)
+    base = ObjectNavEnv(num_envs=o.num_envs, max_steps=o.max_steps, seed=o.seed, source=source,
+                        device=device)
     stages = [
         RenderRGBD(compile=o.compile),
         Detect(o.detector, **o.detector_options),
@@ -159,8 +206,10 @@ def navigation_env(options: NavigationOptions, top: Sequence[Transform] = (),
         EpisodeVideo() if o.video else None,
         DynamicGoalSelection() if o.dynamic_goal else None,
     ]
-    low = TransformedEnv(base, Compose(*[t for t in stages if t is not None]))
-    return TransformedEnv(MacroStep(low, o.macro_steps), Compose(GoalToWorld(o.map_size), *top))
+    # .to: a learned detector's weights go where the frames are
+    low = TransformedEnv(base, Compose(*[t for t in stages if t is not None]).to(device))
+    return TransformedEnv(MacroStep(low, o.macro_steps),
+                          Compose(GoalToWorld(o.map_size), *top).to(device))
 
 
 def policy_env(spec: PolicySpec, options: NavigationOptions, reward: str = "type1",
@@ -248,9 +297,11 @@ def navigation_options(cfg: DictConfig, split: str, num_envs: int, macro_steps: 
         enhance: the test-time strategies' flags (``untrap``, ``dynamic_goal``,
             ``remapping``); default ``cfg.enhance``.
         overrides: further :class:`NavigationOptions` fields (``replan``, ``compile``,
-            ``video``, ``num_scenes``).
+            ``video``, ``num_scenes``); ``device`` defaults to ``cfg.device`` (``cpu``
+            where the config has none).
     """
     e = cfg.enhance if enhance is None else enhance
+    overrides.setdefault("device", cfg.get("device", "cpu"))
     return NavigationOptions(
         split=split, num_envs=num_envs, map_size=cfg.mapping.map_size,
         detector=cfg.detector.name,

@@ -32,7 +32,14 @@ from pathlib import Path
 import torch
 from omegaconf import DictConfig, OmegaConf
 
-from torchnav.chains import goal_policy, navigation_env, navigation_options, policy_env
+from torchnav.chains import (
+    device_entry,
+    goal_policy,
+    navigation_env,
+    navigation_options,
+    policy_env,
+    torch_device,
+)
 from torchnav.env_layers import transforms_of
 from torchnav.eval.metrics import spl_extra
 from torchnav.eval.results_store import ResultsStore
@@ -123,10 +130,12 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> EvaluationResu
         run_cfg.pop(k)
     run_cfg["eval"].pop("num_episodes")  # a run may be extended
     run_cfg["benchmark_version"] = GENERATOR_VERSION
+    device = torch_device(cfg.device)
+    device_entry(run_cfg, device)
     options = navigation_options(cfg, e.split, e.num_envs, e.macro_steps, e.max_steps,
                                  replan=e.replan, compile=e.compile, video=e.video)
     if cfg.policy.name == "rl":
-        ac = rl_policy(cfg)
+        ac = rl_policy(cfg).to(device)
         env = policy_env(ac.spec, options, store=store)
         policy = functools.partial(ac.act, sample=cfg.policy.sample)
     else:

@@ -31,7 +31,7 @@ from pathlib import Path
 from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig, OmegaConf
 
-from torchnav.chains import POLICIES
+from torchnav.chains import DEVICES, POLICIES, torch_device
 from torchnav.eval.metrics import SPL_DISTANCES
 from torchnav.nav.local_planner import REPLAN
 from torchnav.perception.detect import BACKENDS
@@ -129,6 +129,8 @@ def _stages(cfg: DictConfig) -> None:
     _int("seed", cfg.seed, 0)
     _int("threads", cfg.threads)
     _flag("progress", cfg.progress)
+    _choice("device", cfg.get("device", "cpu"), DEVICES)
+    torch_device(cfg.get("device", "cpu"))  # device=cuda on a machine without one
 
 
 def check_config(cfg: DictConfig, recipe: str) -> None:

@@ -41,7 +41,8 @@ from torchrl.weight_update import SharedMemWeightSyncScheme
 from tqdm import tqdm
 
 from torchnav import keys
-from torchnav.chains import NavigationOptions, navigation_options, policy_env, policy_spec
+from torchnav.chains import (NavigationOptions, device_entry, navigation_options, policy_env,
+                             policy_spec, torch_device)
 from torchnav.eval.metrics import episode_metrics, spl, summarize
 from torchnav.eval.results_store import config_diff
 from torchnav.eval.runner import objectnav_env, run_episodes, traces
@@ -137,10 +138,12 @@ class PPOTrainer:
         for k in VOLATILE:
             self.run_cfg.pop(k, None)
         self.run_cfg["train"].pop("total_frames")  # a run may be extended
+        self.device = torch_device(cfg.device)  # envs (through the options), nets, update
+        device_entry(self.run_cfg, self.device)
         self.frames_per_batch = t.num_envs * t.horizon
         self.iterations = math.ceil(t.total_frames / self.frames_per_batch)
         seed_all(cfg.seed)
-        self.ac = ActorCritic(self.spec, cfg.network.get("weights"))
+        self.ac = ActorCritic(self.spec, cfg.network.get("weights")).to(self.device)
         self.update = PPOUpdate(self.ac, PPOSettings(**t.ppo), self.iterations)
         self.iteration, self.frames, self.low_steps, self.wall = 0, 0, 0, 0.0
         self.ckpt_path = self.out / "checkpoint.pt"

@@ -14,6 +14,7 @@ seed: 0
 out_dir: outputs/eval/${torchnav_split_name:${eval.split}}-${policy.name}-${detector.name}-${mapping.name}-${enhance.name}${torchnav_rules:${eval.success_rule},${eval.spl_distance}}
 progress: true
 threads: 2  # torch CPU threads; use 1 when other jobs share the cores
+device: cpu  # cpu | cuda | auto (cuda when torch sees a GPU): where the chain and networks run
 experiment: null  # not an evaluation option: set only to be told where it belongs
 
 hydra:

@@ -21,6 +21,7 @@ resume: false  # true: continue the run in out_dir where its last checkpoint sto
 logger: csv  # csv | tensorboard
 progress: true
 threads: 2  # torch CPU threads; use 1 when other jobs share the cores
+device: cpu  # cpu | cuda | auto (cuda when torch sees a GPU): where the chain and networks run
 
 hydra:
   searchpath:  # the stage groups shared with the other recipe

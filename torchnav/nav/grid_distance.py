@@ -118,7 +118,7 @@ def relaxed_distance_fields(free: torch.Tensor, goal: torch.Tensor, limit: torch
     >>> relaxed_distance_fields(free, goal, torch.tensor([math.inf]))[0, 2].tolist()
     [2.0, 2.4142136573791504, 2.8284270763397217]
     """
-    r, m = free.shape[0], free.shape[-1]
+    m = free.shape[-1]
     pad = torch.nn.functional.pad
     fp = pad(free, (1, 1, 1, 1), value=False)
     moves = []

@@ -43,7 +43,7 @@ from torchnav import keys
 from torchnav.categories import GOAL_CATEGORIES
 from torchnav.map_channels import OBSTACLE, PAST, category_channel
 from torchnav.nav.dilation import disk_dilation
-from torchnav.nav.grid_distance import distance_fields
+from torchnav.nav.grid_distance import SOLVERS, distance_fields
 from torchnav.reset_mask import reset_mask
 from torchnav.sim.env import FORWARD, LEFT, RIGHT, STOP
 from torchnav.stateful import StatefulTransform
@@ -79,6 +79,8 @@ class LocalPlanner(StatefulTransform):
         horizon_margin: ... plus this many metres.
         expose_plan: also write ``plan_goal_cells`` and ``plan_field`` each step (for
             pictures and videos of what the planner plans).
+        solver: the distance-field solver (:data:`~torchnav.nav.grid_distance.SOLVERS`;
+            ``auto``: numba on the CPU, the torch relaxation on an accelerator).
 
     Per-env state (buffers, sized on the first reset), each (B, M, M) unless noted:
     ``field`` the distance field (m) to ``goal_cells``, ``category_cells`` and
@@ -107,9 +109,11 @@ class LocalPlanner(StatefulTransform):
                  stop_distance: float = 0.25, turn_threshold_deg: float = 15.0,
                  collision_threshold: float = 0.20, replan: str = "lazy",
                  slack: float = 0.05, horizon_factor: float = 1.5,
-                 horizon_margin: float = 2.0, expose_plan: bool = False):
+                 horizon_margin: float = 2.0, expose_plan: bool = False, solver: str = "auto"):
         if replan not in REPLAN:
             raise ValueError(f"replan={replan!r}; allowed: {list(REPLAN)}")
+        if solver not in SOLVERS:
+            raise ValueError(f"solver={solver!r}; allowed: {list(SOLVERS)}")
         super().__init__(in_keys=[keys.LOCAL_MAP, keys.MAP_ORIGIN, keys.POSE, keys.GOAL_WORLD],
                          out_keys=[keys.GOAL_DISTANCE])
         self.res = resolution
@@ -122,6 +126,7 @@ class LocalPlanner(StatefulTransform):
         self.collision_threshold = collision_threshold
         self.replan = replan
         self.expose_plan = expose_plan
+        self.solver = solver
         for name in _STATE:
             self.register_buffer(name, None)
         self.replans = 0  # fields solved since construction (for benchmarks)
@@ -278,11 +283,12 @@ class LocalPlanner(StatefulTransform):
             + (idx[None, None, :] - here[:, 1, None, None]).square()
         straight = torch.where(goal, sq, math.inf).flatten(1).amin(1).sqrt() * self.res
         limit = straight * self.horizon_factor + self.horizon_margin
-        field = distance_fields(trav, goal, self.res, limit)
+        field = distance_fields(trav, goal, self.res, limit, self.solver)
         rows = torch.arange(trav.shape[0], device=trav.device)
         short = ~(field[rows, here[:, 0], here[:, 1]] + self.slack + 2 * self.res <= limit)
         if bool(short.any()):
-            field[short] = distance_fields(trav[short], goal[short], self.res)
+            field[short] = distance_fields(trav[short], goal[short], self.res,
+                                           solver=self.solver)
             limit = torch.where(short, math.inf, limit)
         return field, limit
 
