@@ -130,6 +130,7 @@ class LocalPlanner(StatefulTransform):
         for name in _STATE:
             self.register_buffer(name, None)
         self.replans = 0  # fields solved since construction (for benchmarks)
+        self._category_ids = None  # GOAL_CATEGORIES on the maps' device
 
     # ---------------------------------------------------------------- per-env state
     def _ensure_state(self, b: int, m: int, device) -> None:
@@ -207,9 +208,7 @@ class LocalPlanner(StatefulTransform):
         stuck = tried & ((pose[:, :2] - last[:, :2]).norm(dim=-1) < self.collision_threshold)
         self.collision_width = torch.where(stuck, (self.collision_width + 2).clamp_max(5),
                                      torch.ones_like(self.collision_width))
-        if not bool(stuck.any()):
-            return
-        dev = pose.device
+        dev = pose.device  # no early return when none is stuck: it would sync the device
         length = torch.where(self.collision_width >= 5, 4, 2)[:, None, None]
         buf = torch.where(self.collision_width >= 5, 3, 4)[:, None, None]
         i = torch.arange(4, device=dev)[None, :, None]
@@ -235,7 +234,9 @@ class LocalPlanner(StatefulTransform):
         The dilated category cells are kept and redone only where the cells changed."""
         b, _, m, _ = lm.shape
         rows = torch.arange(b, device=lm.device)
-        ids = torch.tensor(GOAL_CATEGORIES, device=lm.device)[goal_cat]
+        if self._category_ids is None or self._category_ids.device != lm.device:
+            self._category_ids = torch.tensor(GOAL_CATEGORIES, device=lm.device)  # copied once
+        ids = self._category_ids[goal_cat]
         cat = lm[rows, category_channel(ids)] > 0
         found = cat.flatten(1).any(1)
         redo = found & (cat != self.category_cells).flatten(1).any(1)

@@ -354,7 +354,8 @@ class SemanticMap(StatefulTransform):
         """Move the window of the envs in ``mask`` onto the agent; refill it.
 
         One slice copy per moved env: a batched gather of the windows costs 30-70x
-        more on CPU (index arithmetic per element instead of a strided memcpy)."""
+        more on CPU (index arithmetic per element instead of a strided memcpy); the
+        windows' corners come to the host in one read, not one per env."""
         if not bool(mask.any()):
             return
         g, m = 2 * self.m, self.m
@@ -363,8 +364,8 @@ class SemanticMap(StatefulTransform):
         hg = self.height_global_flat.view(-1, g + 2, g + 2)[:, 1:-1, 1:-1] if self.height else None
         hl = self.height_window_flat.view(-1, m + 2, m + 2)[:, 1:-1, 1:-1] if self.height else None
         glob, local = self.glob, self.local
-        for e in mask.nonzero()[:, 0].tolist():
-            r, c = self.window[e].tolist()
+        moved = mask.nonzero()[:, 0]
+        for e, (r, c) in zip(moved.tolist(), self.window[moved].tolist(), strict=True):
             local[e].copy_(glob[e, :, r:r + m, c:c + m])
             if self.height:
                 hl[e].copy_(hg[e, r:r + m, c:c + m])
