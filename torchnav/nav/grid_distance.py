@@ -121,21 +121,20 @@ def relaxed_distance_fields(free: torch.Tensor, goal: torch.Tensor, limit: torch
     m = free.shape[-1]
     pad = torch.nn.functional.pad
     fp = pad(free, (1, 1, 1, 1), value=False)
-    moves = []
+    moves = []  # (dr, dc, the move's cost where it is allowed, inf where not)
     for dr, dc in _MOVES:  # pull from u = v - (dr, dc); corners (r, c - dc), (r - dr, c)
         ok = free & fp[:, 1 - dr:1 - dr + m, 1 - dc:1 - dc + m]
         if dr and dc:
             ok = ok & fp[:, 1:1 + m, 1 - dc:1 - dc + m] & fp[:, 1 - dr:1 - dr + m, 1:1 + m]
-        moves.append((dr, dc, ok, math.sqrt(2) if dr and dc else 1.0))
+        moves.append((dr, dc, torch.where(ok, math.sqrt(2) if dr and dc else 1.0, math.inf)))
     inf = torch.tensor(math.inf, device=free.device)
     cap = limit.to(device=free.device, dtype=torch.float32)[:, None, None]
     field = torch.where(goal, 0.0, inf).float()
     for sweep in range(1, (max_sweeps or m * m) + 1):
         dp = pad(field, (1, 1, 1, 1), value=math.inf)
         best = field
-        for dr, dc, ok, cost in moves:
-            pulled = dp[:, 1 - dr:1 - dr + m, 1 - dc:1 - dc + m] + cost
-            best = torch.minimum(best, torch.where(ok, pulled, inf))
+        for dr, dc, cost in moves:
+            best = torch.minimum(best, dp[:, 1 - dr:1 - dr + m, 1 - dc:1 - dc + m] + cost)
         best = torch.where(best > cap, inf, best)
         if sweep % check_every == 0 and torch.equal(best, field):
             break
