@@ -14,6 +14,7 @@ from torchnav.eval.runner import run_episodes
 from torchnav.evaluation import evaluate
 from torchnav.nav.local_planner import LocalPlanner
 from torchnav.recipe_config import check_config, compose_config
+from torchnav.training import PPOTrainer, training_env_options
 
 TINY = ["eval.num_episodes=2", "eval.num_envs=2", "threads=1", "eval.macro_steps=5",
         "eval.max_steps=40", "progress=false"]
@@ -62,3 +63,15 @@ def test_the_torch_solver_takes_the_same_steps_on_the_cpu():
         assert (a.num_steps, a.success) == (b.num_steps, b.success)
         assert torch.equal(a.path_length, b.path_length)
         assert torch.equal(a.distance, b.distance)
+
+
+def test_the_trainer_puts_its_network_on_the_device_and_stores_no_cpu_entry(tmp_path):
+    tiny = ["network=semexp", "train.compile=false", "train.num_envs=2", "train.horizon=2",
+            "train.macro_steps=2", "train.max_steps=8", "train.num_scenes=1",
+            "train.eval_every=0", "train.total_frames=8", "progress=false", "threads=1",
+            "device=auto", f"out_dir={tmp_path}"]
+    trainer = PPOTrainer(compose_config("train_ppo", tiny))
+    want = torch_device("auto")
+    assert {p.device for p in trainer.ac.parameters()} == {want}
+    assert training_env_options(trainer.cfg)[0].device == "auto"  # the envs follow
+    assert ('"device"' in (tmp_path / "config.json").read_text()) == (want.type != "cpu")
