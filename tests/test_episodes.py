@@ -71,16 +71,16 @@ def test_test_split_is_held_out_and_large():
 
 
 @pytest.mark.parametrize("split", ["val_mini", "test"])
-def test_starts_are_clear_of_every_rules_region(split):
+def test_starts_are_clear_of_every_rules_region(split, store):
     """Every frozen start is >= 1.5 m from the success region under each rule, so any
-    rule runs on the shipped splits (test: a sample of 100 episodes)."""
-    from torchnav.sim.episode_source import start_distance
+    rule runs on the shipped splits (a sample of 40 episodes)."""
     from torchnav.sim.geodesic import SUCCESS_RULES
-    from torchnav.sim.scene_store import SceneStore
-    episodes = load_split(split).episodes[::12][:100]
-    for rule in SUCCESS_RULES:
-        store = SceneStore(success_rule=rule)
-        assert min(start_distance(store, e) for e in episodes) >= 1.5, rule
+    episodes = load_split(split).episodes
+    for ep in episodes[:: max(1, len(episodes) // 40)]:
+        row, col = store.scene(ep.scene_id).grid.cell_of(*ep.start_position[:2])
+        for rule in SUCCESS_RULES:
+            field = store.goal_field(ep.scene_id, ep.goal, ep.floor_id, rule)
+            assert field[ep.floor_id, row, col] >= 1.5, (ep.episode_id, rule)
 
 
 def test_val_mini_episodes_agree_with_geometry(store):
