@@ -9,6 +9,7 @@ from torchrl.envs import TransformedEnv
 from torchrl.envs.utils import check_env_specs
 
 from torchnav import keys
+from torchnav.categories import category_id
 from torchnav.sim.env import FORWARD, LEFT, RIGHT, STOP, ObjectNavEnv
 from torchnav.sim.episode_source import EpisodeSource
 from torchnav.sim.episodes import Episode
@@ -106,6 +107,27 @@ def test_agent_climbs_the_stairs(store):
     assert max(b - a for a, b in zip(heights, heights[1:], strict=False)) <= 0.2 + 1e-6
     assert td[keys.STOREY].item() == 1
     assert np.isfinite(td[keys.DISTANCE_TO_GOAL].item())  # the goal is still reachable
+
+
+def test_a_step_onto_the_upper_storey_must_be_navigable_there(store):
+    """Train house 201: cell (20, 61) of the stairs is navigable on storey 0 but, at 1.69 m
+    (above the 1.5 m storey split), it belongs to storey 1, where it is not navigable. A
+    forward move from (20, 56) onto it is blocked; it used to land the agent on storey 1
+    off the navigable grid, where the distance to the goal is inf (a held-out episode
+    crashed the metrics on it)."""
+    sid = scene_id(201, 2)
+    g = store.scene(sid).grid
+    assert g.navigable[0, 20, 61] and not g.navigable[1, 20, 61]
+    assert g.height[0, 20, 56] == 1.5 and g.height[0, 20, 61] > 1.5
+    x = g.origin[0] + 56.5 * g.resolution
+    y = g.origin[1] + 20.5 * g.resolution
+    cat = next(c for c in ("chair", "couch", "toilet", "potted plant", "tv", "bed")
+               if category_id(c) in store.scene(sid).house.categories_on_storey(0))
+    env = _env(store, [Episode("s", sid, (x, y, 1.5), 0.0, cat, 0, 1.0)])
+    td = _step(env, env.reset(), FORWARD)
+    assert td[keys.COLLIDED].item() and td[keys.STOREY].item() == 0
+    assert td[keys.POSE][0, 0].item() == pytest.approx(x)
+    assert math.isfinite(td[keys.DISTANCE_TO_GOAL].item())
 
 
 def test_stop_success_and_step_limit(store):

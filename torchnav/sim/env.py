@@ -162,6 +162,12 @@ class ObjectNavEnv(EnvBase):
         return torch.where(inside, grid.reshape(-1)[flat], torch.as_tensor(fill, device=xy.device,
                                                                             dtype=grid.dtype))
 
+    def _storey_at(self, floor_z: torch.Tensor) -> torch.Tensor:
+        """Return (B,) the storey of walking heights ``floor_z`` (two-storey houses split
+        at the stairs' mid height; a one-storey house keeps the current storey)."""
+        return torch.where(torch.isfinite(self.stair_split),
+                           (floor_z > self.stair_split).long(), self.storey)
+
     def _free(self, start: torch.Tensor, end: torch.Tensor, storey: torch.Tensor):
         """True where segments start->end, (B, 2) or (B, M, 2), stay navigable.
 
@@ -287,14 +293,16 @@ class ObjectNavEnv(EnvBase):
                 alt_ok = self._free(xy, alt, self.storey) & ~ok
                 target = torch.where(alt_ok[:, None], alt, target)
                 ok = ok | alt_ok
+        # on the stairs a move may change storey: its end must be navigable on that one too
+        target_z = self._lookup(self.height, target[:, None], self.storey, 0.0)[:, 0]
+        target_storey = self._storey_at(target_z)
+        ok = ok & self._lookup(self.navigable, target[:, None], target_storey, False)[:, 0]
         moved = fwd & ok
         new_xy = torch.where(moved[:, None], target, xy)
         self.path += torch.where(moved, (new_xy - xy).norm(dim=-1), torch.zeros_like(self.path))
         self.pose_true = torch.cat([new_xy, yaw[:, None]], -1)
-        self.floor_z = torch.where(moved, self._lookup(self.height, new_xy[:, None],
-                                                       self.storey, 0.0)[:, 0], self.floor_z)
-        self.storey = torch.where(torch.isfinite(self.stair_split),
-                                  (self.floor_z > self.stair_split).long(), self.storey)
+        self.floor_z = torch.where(moved, target_z, self.floor_z)
+        self.storey = self._storey_at(self.floor_z)
         self.steps += live.long()
         out = self._observation()
         stop = (action == STOP) & live
