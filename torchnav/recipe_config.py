@@ -44,6 +44,7 @@ from torchnav.sim.geodesic import SUCCESS_RULES
 CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 RECIPES = ("evaluate", "train_ppo")
 LOGGERS = ("csv", "tensorboard")
+COLLECTORS = ("local", "ray")  # train.collector: this machine's processes, or Ray actors
 HELD_OUT = ("test",)  # splits that training never sees (it may not even report on them)
 
 
@@ -172,6 +173,10 @@ def check_config(cfg: DictConfig, recipe: str) -> None:
             _int(f"train.{k}", t[k])
         _int("train.eval_every", t.eval_every, 0)
         _int("train.num_scenes", t.num_scenes, none_ok=True)
+        _choice("train.collector", t.collector, COLLECTORS)
+        if t.ray_address is not None and not isinstance(t.ray_address, str):
+            raise ValueError(f"train.ray_address={t.ray_address!r} must be null, auto or "
+                             "host:port")
         if t.num_envs % t.workers:
             raise ValueError(f"train.num_envs={t.num_envs} must be a multiple of "
                              f"train.workers={t.workers}")

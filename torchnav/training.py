@@ -21,6 +21,9 @@ torch and numpy RNGs) are reseeded from (``seed``, iteration) before each iterat
 a run killed at any point and resumed repeats the uninterrupted one exactly, with one
 worker or several (``tests/test_kill_resume.py``).
 
+``train.collector=ray`` collects with a ``RayCollector`` over ``train.workers`` Ray actors
+instead, on this machine or a cluster (:mod:`torchnav.policy.ray_collector`).
+
 The recipe is ``recipes/train_ppo.py``; configuration: ``conf/train_ppo/``.
 """
 
@@ -50,6 +53,7 @@ from torchnav.policy.checkpoint import (check_spec, load_weights, read_checkpoin
                                        save_atomic, seed_all, set_rng_state, stored_spec)
 from torchnav.policy.learning_curve import prune_scalars, write_learning_curve
 from torchnav.policy.ppo_update import PPOSettings, PPOUpdate
+from torchnav.policy.ray_collector import ray_collector
 from torchnav.recipe_config import check_config
 from torchnav.sim.scene_store import SceneStore
 
@@ -137,6 +141,7 @@ class PPOTrainer:
         for k in VOLATILE:
             self.run_cfg.pop(k, None)
         self.run_cfg["train"].pop("total_frames")  # a run may be extended
+        self.run_cfg["train"].pop("ray_address", None)  # where it runs, not what it computes
         self.frames_per_batch = t.num_envs * t.horizon
         self.iterations = math.ceil(t.total_frames / self.frames_per_batch)
         seed_all(cfg.seed)
@@ -199,6 +204,11 @@ class PPOTrainer:
         make_env = functools.partial(policy_env, self.spec, options, **reward, slim=True)
         common = dict(frames_per_batch=self.frames_per_batch, total_frames=-1,
                       reset_at_each_iter=True, auto_register_policy_transforms=False)
+        if t.collector == "ray":  # Ray actors, on this machine or a cluster
+            return ray_collector(make_env, self.ac.policy, workers=t.workers,
+                                 frames_per_batch=self.frames_per_batch,
+                                 address=t.ray_address, reset_at_each_iter=True,
+                                 auto_register_policy_transforms=False)
         if t.workers == 1:
             return Collector(functools.partial(make_env, store=self.store), self.ac.policy,
                              **common)
@@ -249,7 +259,7 @@ class PPOTrainer:
         last: dict[str, float] = {}
         while self.iteration < self.iterations:
             seed = self.cfg.seed + 1000 * self.iteration  # an iteration's draws: (seed, it)
-            if t.workers == 1:
+            if isinstance(collector, Collector):
                 collector.env.set_seed(seed)
             else:  # each worker's envs, torch and numpy RNGs, between two batches
                 collector.set_seed(seed)

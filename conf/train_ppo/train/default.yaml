@@ -3,6 +3,9 @@ split: train
 num_scenes: null  # null: every train house; N: only the first N
 num_envs: 8
 workers: 1  # > 1: a MultiSyncCollector over this many processes (num_envs split among them)
+collector: local  # local: this process or `workers` processes; ray: `workers` Ray actors
+  # (one CPU each) on this machine or a cluster: pip install torchnav[ray], docs/training.md
+ray_address: null  # collector=ray: null starts a local Ray; auto: the cluster `ray start` runs
 horizon: 20  # goal steps per env per iteration: 20 x 25 = one 500-step episode
 macro_steps: 25
 max_steps: 500
