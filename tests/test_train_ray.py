@@ -33,6 +33,18 @@ def test_without_ray_the_collector_names_the_extra_to_install(tmp_path, monkeypa
         trainer._collector()
 
 
+def test_an_address_without_a_cluster_is_named(tmp_path, monkeypatch):
+    pytest.importorskip("ray", reason="ray is not installed: pip install torchnav[ray]")
+    from ray._private.services import find_gcs_addresses
+    if find_gcs_addresses():
+        pytest.skip("a Ray cluster runs on this machine: address=auto would join it")
+    monkeypatch.delenv("RAY_ADDRESS", raising=False)
+    trainer = PPOTrainer(compose_config("train_ppo", [*TINY, "train.ray_address=auto",
+                                                      f"out_dir={tmp_path}"]))
+    with pytest.raises(ValueError, match="train.ray_address='auto': no Ray cluster to join"):
+        trainer._collector()
+
+
 @pytest.fixture(scope="module")
 def local_ray():
     """A local Ray of 2 CPUs, one per collector actor."""

@@ -24,7 +24,11 @@ ENDLESS = 2**62  # RayCollector stops at total_frames (it reads -1 as zero): the
 class SeededCollector(Collector):
     """A ``Collector`` whose ``set_seed`` also seeds its process's torch and numpy RNGs,
     as a ``MultiSyncCollector`` worker does, so a Ray worker draws its actions from
-    (seed, iteration) and a run repeats."""
+    (seed, iteration) and a run repeats; its repr is one line, as Ray prefixes every
+    line an actor logs with it."""
+
+    def __repr__(self) -> str:
+        return f"SeededCollector(worker={self.worker_idx})"
 
     def set_seed(self, seed: int, static_seed: bool = False) -> int:
         out = super().set_seed(seed, static_seed=static_seed)
@@ -56,6 +60,7 @@ def ray_collector(make_env: Callable[[], EnvBase], policy: nn.Module, *, workers
 
     Raises:
         ImportError: ray is not installed, with the command that installs it.
+        ValueError: no Ray cluster runs at ``address``.
 
     Examples:
         >>> import ray  # doctest: +SKIP
@@ -73,11 +78,16 @@ def ray_collector(make_env: Callable[[], EnvBase], policy: nn.Module, *, workers
     from torchrl.collectors.distributed import RayCollector
     from torchrl.collectors.distributed.ray import DEFAULT_RAY_INIT_CONFIG
 
-    collector = RayCollector(
-        [make_env] * workers, policy, collector_class=SeededCollector,
-        collector_kwargs=collector_kwargs, remote_configs={"num_cpus": 1},
-        ray_init_config={**DEFAULT_RAY_INIT_CONFIG, "address": address},
-        frames_per_batch=frames_per_batch, total_frames=ENDLESS, sync=True,
-        reset_at_each_iter=reset_at_each_iter)
+    try:
+        collector = RayCollector(
+            [make_env] * workers, policy, collector_class=SeededCollector,
+            collector_kwargs=collector_kwargs, remote_configs={"num_cpus": 1},
+            ray_init_config={**DEFAULT_RAY_INIT_CONFIG, "address": address},
+            frames_per_batch=frames_per_batch, total_frames=ENDLESS, sync=True,
+            reset_at_each_iter=reset_at_each_iter)
+    except ConnectionError as e:  # ray.init found no cluster at the address
+        raise ValueError(f"train.ray_address={address!r}: no Ray cluster to join ({e}); "
+                         "start one with `ray start --head` (docs/training.md), or pass "
+                         "train.ray_address=null for a local Ray") from e
     collector.update_policy_weights_()  # the actors join the weight sync before collecting
     return collector
