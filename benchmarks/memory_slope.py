@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import tempfile
 import threading
-import time
 from collections.abc import Callable
 from pathlib import Path
 

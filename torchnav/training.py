@@ -44,14 +44,28 @@ from torchrl.weight_update import SharedMemWeightSyncScheme
 from tqdm import tqdm
 
 from torchnav import keys
-from torchnav.chains import (NavigationOptions, device_entry, navigation_options, policy_env,
-                             policy_spec, torch_device)
+from torchnav.chains import (
+    NavigationOptions,
+    device_entry,
+    navigation_options,
+    policy_env,
+    policy_spec,
+    torch_device,
+)
 from torchnav.eval.metrics import episode_metrics, spl, summarize
 from torchnav.eval.results_store import config_diff
 from torchnav.eval.runner import objectnav_env, run_episodes, traces
 from torchnav.policy.actor_critic import ActorCritic
-from torchnav.policy.checkpoint import (check_spec, load_weights, read_checkpoint, rng_state,
-                                       save_atomic, seed_all, set_rng_state, stored_spec)
+from torchnav.policy.checkpoint import (
+    check_spec,
+    load_weights,
+    read_checkpoint,
+    rng_state,
+    save_atomic,
+    seed_all,
+    set_rng_state,
+    stored_spec,
+)
 from torchnav.policy.learning_curve import prune_scalars, write_learning_curve
 from torchnav.policy.ppo_update import PPOSettings, PPOUpdate
 from torchnav.policy.ray_collector import ray_collector

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from torchnav.categories import OTHER, category_id
+from torchnav.categories import OTHER
 from torchnav.sim.palettes import Palette, pick
 from torchnav.sim.scene import PLAIN, PLANKS, PrimitiveList
 
