@@ -130,7 +130,6 @@ class LocalPlanner(StatefulTransform):
         for name in _STATE:
             self.register_buffer(name, None)
         self.replans = 0  # fields solved since construction (for benchmarks)
-        self._category_ids = None  # GOAL_CATEGORIES on the maps' device
 
     # ---------------------------------------------------------------- per-env state
     def _ensure_state(self, b: int, m: int, device) -> None:
@@ -234,9 +233,7 @@ class LocalPlanner(StatefulTransform):
         The dilated category cells are kept and redone only where the cells changed."""
         b, _, m, _ = lm.shape
         rows = torch.arange(b, device=lm.device)
-        if self._category_ids is None or self._category_ids.device != lm.device:
-            self._category_ids = torch.tensor(GOAL_CATEGORIES, device=lm.device)  # copied once
-        ids = self._category_ids[goal_cat]
+        ids = torch.tensor(GOAL_CATEGORIES, device=lm.device)[goal_cat]
         cat = lm[rows, category_channel(ids)] > 0
         found = cat.flatten(1).any(1)
         redo = found & (cat != self.category_cells).flatten(1).any(1)

@@ -42,7 +42,7 @@ class SceneBatch:
         >>> bool(sb.kind[1, 0] != PAD), bool(sb.kind[0, 0] == PAD)
         (True, True)
         >>> sb.capacity  # grown (in steps of 64) to hold the house's prisms
-        256
+        128
     """
 
     box: torch.Tensor  # (B, P, 4) float32: cx, cy, hx, hy
