@@ -29,3 +29,21 @@ def test_spare_envs_idle_instead_of_rerunning_an_episode(store, num_envs, num_ep
     assert [r.episode_index for r in recs] == list(range(num_episodes))
     # no env ran a copy of an episode: every live step belongs to a recorded one
     assert env.live_steps == alone.live_steps == sum(r.num_steps for r in recs)
+
+
+def test_record_row_says_whether_the_goal_was_seen_and_its_region_reached():
+    import torch
+
+    from torchnav.eval.runner import EpisodeRecord
+
+    def row(distance, success, stopped, seen):
+        d = torch.tensor(distance)
+        path = torch.arange(len(distance), dtype=torch.float32) * 0.25
+        return EpisodeRecord(0, "0", "tn2-s000003-f1-A", "chair", distance[0], success, d,
+                             path, stopped=stopped, goal_seen=seen).as_row()
+
+    passed = row([1.0, 0.0, 0.25, 0.5], False, True, True)  # walked through, stopped past it
+    assert (passed["failure"], passed["goal_seen"], passed["reached"]) == ("wrong_object", True, True)
+    short = row([1.0, 0.5, 0.25], False, False, True)
+    assert (short["failure"], short["reached"]) == ("seen_not_reached", False)
+    assert row([1.0, 0.75], False, False, None)["goal_seen"] is None  # a chain without a map

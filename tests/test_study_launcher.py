@@ -15,7 +15,7 @@ import sys
 import time
 from pathlib import Path
 
-from torchnav.study.plan import StudySettings
+from torchnav.study.plan import StudySettings, run_dirs
 from torchnav.study.status import study_status
 from torchnav.study.tables import load_table
 
@@ -33,6 +33,8 @@ rows:
     eval: []
 """
 
+EVAL_OVERRIDES = ("eval.num_envs=1", "eval.max_steps=40", "eval.macro_steps=5")
+
 
 def study(tmp_path: Path, *extra: str) -> list[str]:
     (tmp_path / "tables").mkdir(exist_ok=True)
@@ -40,7 +42,7 @@ def study(tmp_path: Path, *extra: str) -> list[str]:
     return [sys.executable, str(ROOT / "recipes" / "study.py"), "table=tiny",
             f"table_dir={tmp_path / 'tables'}", "split=val_mini", "episodes=4",
             f"out_root={tmp_path / 'study'}", "rl_seeds=[0]", "jobs=1",
-            'eval_overrides=["eval.num_envs=1","eval.max_steps=40","eval.macro_steps=5"]',
+            "eval_overrides=[" + ",".join(f'"{o}"' for o in EVAL_OVERRIDES) + "]",
             *extra]
 
 
@@ -50,7 +52,13 @@ def env() -> dict:
 
 def test_tiny_study_resumes_after_a_kill_and_writes_its_table(tmp_path):
     root = tmp_path / "study_val_mini" / "tiny"
-    episodes = root / "runs" / "frontier" / "s0" / "episodes.jsonl"
+    (tmp_path / "tables").mkdir()
+    (tmp_path / "tables" / "tiny.yaml").write_text(TINY_TABLE)
+    settings = StudySettings(split="val_mini", episodes=4, rl_seeds=(0,),
+                             out_root=str(tmp_path / "study"), eval_overrides=EVAL_OVERRIDES)
+    tiny = load_table("tiny", tmp_path / "tables")
+    episodes = run_dirs(settings, tiny, tiny.rows["frontier"])[0] / "episodes.jsonl"
+    assert episodes.parent.parent.parent == tmp_path / "study_val_mini" / "evals"
     first = subprocess.Popen(study(tmp_path), cwd=ROOT, env=env(), start_new_session=True,
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 240
@@ -80,8 +88,6 @@ def test_tiny_study_resumes_after_a_kill_and_writes_its_table(tmp_path):
     for name in ("table.md", "table.csv", "sankey_rl.html", "sankey_rl.png", "forest.png"):
         assert (root / name).exists(), name
 
-    settings = StudySettings(split="val_mini", episodes=4, rl_seeds=(0,),
-                             out_root=str(tmp_path / "study"))
-    status = [s.line() for s in study_status(settings, [load_table("tiny", tmp_path / "tables")])]
+    status = [s.line() for s in study_status(settings, [tiny])]
     assert all(" done " in x for x in status), status
     assert status[1].endswith("episodes 4 (untrained start 4) of 4, training 1/1 iterations")

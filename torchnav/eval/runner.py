@@ -58,8 +58,8 @@ class EpisodeRecord:
         >>> rec.num_steps, rec.failure
         (3, 'success')
         >>> row = rec.as_row()
-        >>> row["steps"], row["spl"], row["dts"]
-        (3, 1.0, 0.0)
+        >>> row["steps"], row["spl"], row["dts"], row["reached"]
+        (3, 1.0, 0.0, True)
         >>> EpisodeRecord(3, "12", "tn2-s000003-f1-A", "chair", 0.75, False,
         ...               distance=torch.tensor([0.75, 0.5]), path_length=torch.tensor([0.0, 0.25]),
         ...               stopped=True).failure  # stopped outside the success region
@@ -90,14 +90,17 @@ class EpisodeRecord:
 
     def as_row(self, spl_extra: float = 0.0) -> dict:
         """Return the JSON record of the episode: ids, category, distance, steps, path
-        length, failure mode and its metrics (SR, SPL, DTS and the D- variants; SPL's
-        reference length is ``geodesic_distance + spl_extra``, see
+        length, failure mode, whether the goal category reached the map (``goal_seen``,
+        None without a map) and whether the agent ever stood in the success region
+        (``reached``), and its metrics (SR, SPL, DTS and the D- variants; SPL's reference
+        length is ``geodesic_distance + spl_extra``, see
         :func:`~torchnav.eval.metrics.spl_extra`)."""
         per = episode_metrics(traces([self]), spl_extra=spl_extra)
         row = {"episode_index": self.episode_index, "episode_id": self.episode_id,
                "scene_id": self.scene_id, "category": self.object_category,
                "geodesic_distance": self.geodesic_distance, "steps": self.num_steps,
-               "path_length": float(self.path_length[-1]), "failure": self.failure}
+               "path_length": float(self.path_length[-1]), "failure": self.failure,
+               "goal_seen": self.goal_seen, "reached": bool(self.distance.min() <= 0)}
         row.update({k: float(v[0]) for k, v in per.items()})
         return row
 

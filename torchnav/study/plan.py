@@ -4,9 +4,12 @@ A heuristic row is one evaluation; an RL row is one training (shared by every ro
 names the same ``train`` overrides and budget) and, per seed, an evaluation of the trained
 policy and one of its untrained start (``policy_init.pt``, the learning check). Jobs of
 phase 1 (trainings, heuristic evaluations) need nothing; phase 2 (RL evaluations) needs
-the trainings. Folders: ``<root>/<table>/runs/<row>/s<seed>`` (``init_s<seed>`` for the
+the trainings. Folders: ``<root>/evals/<row config>/s<seed>`` (``init_s<seed>`` for the
 untrained start) and ``<out_root>/train/<name>-f<frames>``; ``<root>`` is ``out_root``
-on the tables' own splits and ``<out_root>_<split>`` under a ``split=`` override.
+on the tables' own splits and ``<out_root>_<split>`` under a ``split=`` override. An
+evaluation folder is named by what the evaluation runs (split, the row's overrides, the
+training), not by its table, so rows of several tables that run the same evaluation
+(Table 1's Frontier row with ground truth at 480 aug. and A3's default) share one run.
 
 >>> from torchnav.study.tables import load_table
 >>> s = StudySettings(out_root="out", rl_seeds=(0, 1))
@@ -19,6 +22,7 @@ on the tables' own splits and ``<out_root>_<split>`` under a ``split=`` override
 
 from __future__ import annotations
 
+import hashlib
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -97,9 +101,35 @@ def train_dir(settings: StudySettings, row: Row, frames: int) -> Path:
     return Path(settings.out_root) / "train" / f"{re.sub(r'[^A-Za-z0-9_]+', '_', name)}-f{frames}"
 
 
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_]+", "_", text).strip("_")
+
+
+def eval_dir(settings: StudySettings, table: Table, row: Row) -> Path:
+    """Return the folder of a row's evaluations, named by what they run: the row's
+    override values and a hash of the split, every override and the training folder, so
+    equal evaluations of different tables share it.
+
+    >>> from torchnav.study.tables import load_table
+    >>> s = StudySettings(out_root="out")
+    >>> a3, t1 = load_table("frontier"), load_table("perception")
+    >>> eval_dir(s, a3, a3.rows["default"]) == eval_dir(s, t1, t1.rows["f_gt_480_aug"])
+    True
+    >>> eval_dir(s, a3, a3.rows["default"]).parent
+    PosixPath('out/evals')
+    """
+    split = eval_split_overrides(split_of(settings, table), None)
+    train = str(train_dir(settings, row, train_frames(settings, table))) if row.is_rl else ""
+    key = "\n".join([*split, *row.eval, *settings.eval_overrides, train])
+    values = [o.split("=", 1)[-1] for o in row.eval]
+    name = _slug("_".join([Path(train).name, *values] if train else values))[:80] or "default"
+    digest = hashlib.sha256(key.encode()).hexdigest()[:8]
+    return table_dir(settings, table).parent / "evals" / f"{name}-{digest}"
+
+
 def run_dirs(settings: StudySettings, table: Table, row: Row, init: bool = False) -> list[Path]:
     """Return a row's evaluation folders: one per seed (RL), or one (heuristic)."""
-    base = table_dir(settings, table) / "runs" / row.name
+    base = eval_dir(settings, table, row)
     if not row.is_rl:
         return [base / "s0"]
     return [base / f"{'init_' if init else ''}s{s}" for s in settings.rl_seeds]
@@ -153,4 +183,5 @@ def study_jobs(settings: StudySettings, tables: list[Table]) -> list[Job]:
                                      f"policy.checkpoint={ckpt}", f"seed={seed}",
                                      *settings.eval_overrides, *common, f"out_dir={out}"),
                         out, 2, table.name, row.name))
-    return [*trains.values(), *sorted(evals, key=lambda j: j.phase)]
+    unique = {j.out_dir: j for j in reversed(evals)}  # the first of each shared run
+    return [*trains.values(), *sorted(unique.values(), key=lambda j: (j.phase, evals.index(j)))]
