@@ -2,13 +2,17 @@
 
     python benchmarks/memory_slope.py                  # 1000 val episodes, 100 iterations
     python benchmarks/memory_slope.py --episodes 100 --max-steps 50 --iterations 100
+    python benchmarks/memory_slope.py --iterations 0 --eval "eval=test policy=frontier \
+        mapping=m480 progress=false threads=1 out_dir=outputs/study/evals/..."  # a study row
 
 Runs single-threaded in this process: ``evaluate`` on ``eval=val`` (``--episodes``
 episodes, ``--envs`` envs, episodes of at most ``--max-steps`` low-level steps) and a
 tiny PPO training (SemExp's CNN, 2 envs, horizon 2, ``--iterations`` iterations). A
 thread reads the process's resident set size (``/proc/self/status``) every
 ``--every`` seconds with the progress at that moment (episodes recorded, iterations
-done). The slope is a least-squares line through the samples after the warm-up (the
+done). ``--eval`` runs (or resumes) the evaluation those ``recipes/evaluate.py``
+overrides name instead, full length, into their ``out_dir``: a study row's job measured
+as it runs, so the reading costs no extra evaluation. The slope is a least-squares line through the samples after the warm-up (the
 first ``--warmup`` share of the run): MB per 100 episodes and MB per 10 iterations. Flat
 (near 0) is the aim; the table also gives the RSS at the end of warm-up and at the end.
 """
@@ -73,12 +77,9 @@ def slope(samples: list[tuple[int, float]], total: int, warmup: float) -> dict:
             "peak": max(b for _, b in samples)}
 
 
-def evaluation(episodes: int, envs: int, max_steps: int, every: float) -> list:
-    out = Path(tempfile.mkdtemp()) / "eval"
-    cfg = compose_config("evaluate", [
-        "eval=val", f"eval.num_episodes={episodes}", f"eval.num_envs={envs}",
-        f"eval.max_steps={max_steps}", "eval.compile=false", "progress=false", "threads=1",
-        f"out_dir={out}"])
+def evaluation(overrides: list[str], every: float) -> list:
+    cfg = compose_config("evaluate", overrides)
+    out = Path(cfg.out_dir)
 
     def done() -> int:
         path = out / "episodes.jsonl"
@@ -106,17 +107,26 @@ def main() -> None:
     ap.add_argument("--iterations", type=int, default=100, help="training iterations")
     ap.add_argument("--warmup", type=float, default=0.2, help="share of a run left out")
     ap.add_argument("--every", type=float, default=1.0, help="seconds between samples")
+    ap.add_argument("--eval", default="", help="evaluate.py overrides of the evaluation "
+                    "to measure instead (with out_dir=; --episodes, --envs, --max-steps unused)")
     args = ap.parse_args()
     torch.set_num_threads(1)
-    ev = slope(evaluation(args.episodes, args.envs, args.max_steps, args.every),
-               args.episodes, args.warmup)
-    tr = slope(training(args.iterations, args.every), args.iterations, args.warmup)
-    rows = [["evaluation (val)", f"{args.episodes} episodes, B={args.envs}, "
-             f"<= {args.max_steps} steps", f"{100 * ev['per']:+.1f} MB / 100 episodes",
-             f"{ev['start']:.0f}", f"{ev['end']:.0f}", f"{ev['peak']:.0f}", ev["samples"]],
-            ["training (semexp, 2 envs)", f"{args.iterations} iterations",
-             f"{10 * tr['per']:+.1f} MB / 10 iterations", f"{tr['start']:.0f}",
-             f"{tr['end']:.0f}", f"{tr['peak']:.0f}", tr["samples"]]]
+    overrides = args.eval.split() or [
+        "eval=val", f"eval.num_episodes={args.episodes}", f"eval.num_envs={args.envs}",
+        f"eval.max_steps={args.max_steps}", "eval.compile=false", "progress=false",
+        "threads=1", f"out_dir={Path(tempfile.mkdtemp()) / 'eval'}"]
+    cfg = compose_config("evaluate", overrides)
+    episodes = cfg.eval.num_episodes or args.episodes
+    ev = slope(evaluation(overrides, args.every), episodes, args.warmup)
+    size = (" ".join(o for o in overrides if not o.startswith(("out_dir", "progress")))
+            if args.eval else f"{args.episodes} episodes, B={args.envs}, <= {args.max_steps} steps")
+    rows = [[f"evaluation ({cfg.eval.split})", size, f"{100 * ev['per']:+.1f} MB / 100 episodes",
+             f"{ev['start']:.0f}", f"{ev['end']:.0f}", f"{ev['peak']:.0f}", ev["samples"]]]
+    if args.iterations:
+        tr = slope(training(args.iterations, args.every), args.iterations, args.warmup)
+        rows.append(["training (semexp, 2 envs)", f"{args.iterations} iterations",
+                     f"{10 * tr['per']:+.1f} MB / 10 iterations", f"{tr['start']:.0f}",
+                     f"{tr['end']:.0f}", f"{tr['peak']:.0f}", tr["samples"]])
     title = (f"RSS slope after a {args.warmup:.0%} warm-up, one process, {machine()}, CPU")
     print(write_report(RESULTS, title, ["run", "size", "slope", "RSS after warm-up MB",
                                         "RSS at end MB", "peak MB", "samples"], rows))

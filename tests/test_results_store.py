@@ -37,3 +37,22 @@ def test_results_of_another_benchmark_version_are_refused(tmp_path):
     with pytest.raises(ValueError, match="benchmark version 2; this torchnav runs benchmark "
                                          "version 3"):
         ResultsStore(tmp_path / "v2", {"policy": "frontier", "benchmark_version": 3})
+
+
+def test_a_run_directory_being_written_by_another_process_is_refused(tmp_path):
+    import subprocess
+    import sys
+
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import sys, time\nfrom torchnav.eval.results_store import "
+         f"ResultsStore\nResultsStore({str(tmp_path)!r}, {{'run': 1}})\nprint('held', "
+         "flush=True)\ntime.sleep(60)"], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        with pytest.raises(ValueError, match="out_dir: .* being written by another running"):
+            ResultsStore(tmp_path, {"run": 1})
+    finally:
+        holder.kill()
+        holder.wait()
+    ResultsStore(tmp_path, {"run": 1}).append({"episode_index": 0})  # free once it ended
+    assert (tmp_path / "episodes.jsonl").read_text().count("\n") == 1

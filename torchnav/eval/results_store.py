@@ -5,11 +5,14 @@ Each finished episode is appended as one line and flushed to disk, so a killed r
 loses at most the episodes in flight; a torn last line is dropped on reopening.
 Reopening with another configuration is refused, naming the fields that differ; a
 config's ``benchmark_version`` (the houses' generator version) gets its own message, so
-results on other houses are never mixed in.
+results on other houses are never mixed in. A run directory is written by one process at
+a time: a second process opening it while the first runs is refused (an advisory lock on
+``lock``, released by the kernel when its holder ends, killed or not).
 """
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 import warnings
@@ -59,6 +62,25 @@ def stored_records(text: str) -> tuple[dict[int, dict], int, list[int]]:
     return records, kept, bad
 
 
+_HELD: dict[Path, int] = {}  # run directories this process holds the lock of: their fd
+
+
+def hold_directory(directory: Path) -> None:
+    """Take ``directory``'s write lock for this process (kept until it ends); raise a
+    ValueError if another live process holds it."""
+    key = directory.resolve()
+    if key in _HELD:
+        return
+    fd = os.open(key / "lock", os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise ValueError(f"out_dir: {directory} is being written by another running process;"
+                         " wait for it to end or use another out_dir") from None
+    _HELD[key] = fd
+
+
 class ResultsStore:
     """Append-only per-episode records of one evaluation run; see the module doc.
 
@@ -83,6 +105,7 @@ class ResultsStore:
     def __init__(self, directory: str | Path, config: dict):
         self.dir = Path(directory)
         self.dir.mkdir(parents=True, exist_ok=True)
+        hold_directory(self.dir)
         cfg_path = self.dir / "config.json"
         if cfg_path.exists():
             stored = json.loads(cfg_path.read_text())
