@@ -12,8 +12,8 @@ thread reads the process's resident set size (``/proc/self/status``) every
 ``--every`` seconds with the progress at that moment (episodes recorded, iterations
 done). ``--eval`` runs (or resumes) the evaluation those ``recipes/evaluate.py``
 overrides name instead, full length, into their ``out_dir``: a study row's job measured
-as it runs, so the reading costs no extra evaluation. The slope is a least-squares line through the samples after the warm-up (the
-first ``--warmup`` share of the run): MB per 100 episodes and MB per 10 iterations. Flat
+as it runs, so the reading costs no extra evaluation. The slope is a least-squares line
+through the samples after the warm-up (the first ``--warmup`` share of the run): MB per 100 episodes and MB per 10 iterations. Flat
 (near 0) is the aim; the table also gives the RSS at the end of warm-up and at the end.
 """
 

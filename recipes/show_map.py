@@ -32,7 +32,7 @@ def main() -> None:
     ap.add_argument("--video-frames", type=int, default=60)
     args = ap.parse_args()
     src = EpisodeSource("val_mini")
-    src.counter = args.episode
+    src.start_at(args.episode)
     base = ObjectNavEnv("val_mini", num_envs=1, source=src)
     sm = SemanticMap()
     env = TransformedEnv(base, Compose(RenderRGBD(), Detect("gt"), sm))

@@ -148,16 +148,18 @@ def test_stop_success_and_step_limit(store):
 
 def test_partial_reset_and_episode_order(store):
     env = ObjectNavEnv("val_mini", num_envs=2, store=store)
+    order = env.source.order  # house by house in turn
+    assert len({env.source.episodes[i].scene_id for i in order[:3]}) == 3
     td = env.reset()
-    assert td[keys.EPISODE_INDEX].tolist() == [0, 1]
+    assert td[keys.EPISODE_INDEX].tolist() == list(order[:2])
     td = _step(env, td, [LEFT, FORWARD])
     pose1 = td[keys.POSE][1].clone()
     mask = torch.tensor([[True], [False]])
     td = env.reset(td.clone().set("_reset", mask))
-    assert td[keys.EPISODE_INDEX].tolist() == [2, 1]
+    assert td[keys.EPISODE_INDEX].tolist() == [order[2], order[1]]
     assert td[keys.EPISODE_STEPS].tolist() == [0, 1]
     assert torch.equal(td[keys.POSE][1], pose1)
-    start = env.source.episodes[2].start_position
+    start = env.source.episodes[order[2]].start_position
     assert td[keys.POSE][0, :2].tolist() == pytest.approx(list(start[:2]), abs=1e-5)
 
 

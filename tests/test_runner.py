@@ -26,7 +26,7 @@ def test_spare_envs_idle_instead_of_rerunning_an_episode(store, num_envs, num_ep
     env = CountingEnv("val_mini", num_envs=num_envs, store=store, max_steps=60)
     recs = run_episodes(env, GeodesicOracle(env), num_episodes, progress=False)
     assert [r.as_row() for r in recs] == [r.as_row() for r in one]
-    assert [r.episode_index for r in recs] == list(range(num_episodes))
+    assert [r.episode_index for r in recs] == sorted(alone.source.order[:num_episodes])
     # no env ran a copy of an episode: every live step belongs to a recorded one
     assert env.live_steps == alone.live_steps == sum(r.num_steps for r in recs)
 
@@ -43,7 +43,7 @@ def test_record_row_says_whether_the_goal_was_seen_and_its_region_reached():
                              path, stopped=stopped, goal_seen=seen).as_row()
 
     passed = row([1.0, 0.0, 0.25, 0.5], False, True, True)  # walked through, stopped past it
-    assert (passed["failure"], passed["goal_seen"], passed["reached"]) == ("wrong_object", True, True)
+    assert passed["failure"] == "wrong_object" and passed["goal_seen"] and passed["reached"]
     short = row([1.0, 0.5, 0.25], False, False, True)
     assert (short["failure"], short["reached"]) == ("seen_not_reached", False)
     assert row([1.0, 0.75], False, False, None)["goal_seen"] is None  # a chain without a map

@@ -1,4 +1,10 @@
-"""Where envs get their episodes: a frozen split in order, or SemExp-style sampling.
+"""Where envs get their episodes: a frozen split house by house in turn, or SemExp-style
+sampling.
+
+A frozen split is handed out in :func:`interleaved_order`: the first episode of every
+house, then the second of every house, and so on. So any first ``N`` episodes (a run
+capped by ``eval.num_episodes``, or a long run stopped early) spread over the houses
+instead of covering the first few.
 
 SemExp's training rule: a random house of the split, a storey, a goal category present
 on it, and a start on that storey's navigable floor at least 1.5 m (geodesic) from the
@@ -19,6 +25,21 @@ from torchnav.sim.scene_store import SceneStore
 
 # Gibson-val-like goal mix (chair, couch, potted plant, bed, toilet, tv)
 GOAL_WEIGHTS = (0.30, 0.15, 0.15, 0.15, 0.15, 0.10)
+
+
+def interleaved_order(episodes: tuple[Episode, ...] | list[Episode]) -> tuple[int, ...]:
+    """Return the split indices in hand-out order: round-robin over the houses (in the
+    order each first appears), each house's episodes in split order.
+
+    >>> from types import SimpleNamespace as E
+    >>> interleaved_order([E(scene_id=s) for s in "aaabbc"])
+    (0, 3, 5, 1, 4, 2)
+    """
+    by_house: dict[str, list[int]] = {}
+    for i, ep in enumerate(episodes):
+        by_house.setdefault(ep.scene_id, []).append(i)
+    rounds = max((len(v) for v in by_house.values()), default=0)
+    return tuple(v[r] for r in range(rounds) for v in by_house.values() if r < len(v))
 
 
 def sample_episode(store: SceneStore, scene_id: str, rng: np.random.Generator,
@@ -122,7 +143,8 @@ def episode_problem(store: SceneStore, ep: Episode) -> str | None:
 
 
 class EpisodeSource:
-    """Hands out episodes: a frozen split in order (cycling), or sampled on the fly.
+    """Hands out episodes: a frozen split in :func:`interleaved_order` (cycling), or
+    sampled on the fly.
 
     ``sample=True`` (the default for ``train``) draws episodes with
     :func:`sample_episode` from the split's scenes, seeded by ``seed``; ``num_scenes``
@@ -148,6 +170,9 @@ class EpisodeSource:
         >>> index, ep = src.next()
         >>> index, ep.episode_id == src.episodes[0].episode_id
         (0, True)
+        >>> src.start_at(7)
+        >>> src.next()[0]
+        7
     """
 
     def __init__(self, split: str = "val_mini", store: SceneStore | None = None, seed: int = 0,
@@ -177,12 +202,20 @@ class EpisodeSource:
                     raise ValueError(f"split={split!r}: episode {ep.episode_id!r} in "
                                      f"{ep.scene_id}: {problem}")
         self.skip: set[int] = set()  # split indices done by an earlier, resumed run
+        self.order = interleaved_order(self.episodes)  # hand-out position -> split index
         self.seed(seed)
 
     def seed(self, seed: int) -> None:
         """Restart the source deterministically."""
         self.rng = np.random.default_rng(seed)
         self.counter = 0
+
+    def start_at(self, index: int) -> None:
+        """Make split episode ``index`` the next one handed out (then on in hand-out order)."""
+        if not 0 <= index < len(self.episodes):
+            raise ValueError(f"episode={index} is out of range for split={self.split!r} "
+                             f"(0..{len(self.episodes) - 1})")
+        self.counter = self.order.index(index)
 
     def __len__(self) -> int:
         return len(self.episodes)
@@ -195,10 +228,11 @@ class EpisodeSource:
             n = len(self.episodes)
             if len(self.skip) >= n:
                 raise ValueError(f"skip holds all {n} episodes of split={self.split!r}")
-            while i % n in self.skip:
+            while self.order[i % n] in self.skip:
                 i = self.counter
                 self.counter += 1
-            return i % n, self.episodes[i % n]
+            index = self.order[i % n]
+            return index, self.episodes[index]
         while True:
             sid = self.scenes[int(self.rng.integers(len(self.scenes)))]
             ep = sample_episode(self.store, sid, self.rng, f"{self.split}-{i}")

@@ -24,10 +24,7 @@ from torchnav.viz.house_picture import frame_strip, legend, side_by_side, topdow
 def episode_picture(split: str, episode: int, width: int = 320, frames: int = 6) -> np.ndarray:
     """Return the RGB picture of one oracle episode of a split."""
     src = EpisodeSource(split)
-    if not 0 <= episode < len(src):
-        raise ValueError(f"episode={episode} is out of range for split={split!r} "
-                         f"(0..{len(src) - 1})")
-    src.counter = episode
+    src.start_at(episode)
     base = ObjectNavEnv(split, num_envs=1, source=src)
     env = TransformedEnv(base, RenderRGBD(Camera(width, width * 3 // 4)))
     oracle = GeodesicOracle(base)
