@@ -12,9 +12,12 @@ thread reads the process's resident set size (``/proc/self/status``) every
 ``--every`` seconds with the progress at that moment (episodes recorded, iterations
 done). ``--eval`` runs (or resumes) the evaluation those ``recipes/evaluate.py``
 overrides name instead, full length, into their ``out_dir``: a study row's job measured
-as it runs, so the reading costs no extra evaluation. The slope is a least-squares line
-through the samples after the warm-up (the first ``--warmup`` share of the run): MB per 100 episodes and MB per 10 iterations. Flat
-(near 0) is the aim; the table also gives the RSS at the end of warm-up and at the end.
+as it runs, so the reading costs no extra evaluation; with ``--samples FILE`` its samples
+are also appended to FILE as they are taken, and ``--report FILE`` reports the slope of
+such a file (a run stopped before its end, or resumed: the samples of every part). The
+slope is a least-squares line through the samples after the warm-up (the first
+``--warmup`` share of the run): MB per 100 episodes and MB per 10 iterations. Flat (near
+0) is the aim; the table also gives the RSS at the end of warm-up and at the end.
 """
 
 from __future__ import annotations
@@ -34,6 +37,7 @@ from torchnav.training import PPOTrainer
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results" / "memory_slope.txt"
+HEADER = ["run", "size", "slope", "RSS after warm-up MB", "RSS at end MB", "peak MB", "samples"]
 
 
 def rss_mb() -> float:
@@ -44,15 +48,19 @@ def rss_mb() -> float:
     raise RuntimeError("no VmRSS in /proc/self/status")
 
 
-def sampled(run: Callable[[], None], progress: Callable[[], int], every: float
-            ) -> list[tuple[int, float]]:
-    """Run ``run()`` while a thread samples (progress, RSS MB) every ``every`` s."""
+def sampled(run: Callable[[], None], progress: Callable[[], int], every: float,
+            log: Path | None = None) -> list[tuple[int, float]]:
+    """Run ``run()`` while a thread samples (progress, RSS MB) every ``every`` s (each
+    also appended to ``log`` as a ``progress,MB`` line when given)."""
     samples: list[tuple[int, float]] = []
     stop = threading.Event()
 
     def sample() -> None:
         while not stop.wait(every):
             samples.append((progress(), rss_mb()))
+            if log is not None:
+                with log.open("a") as f:
+                    f.write(f"{samples[-1][0]},{samples[-1][1]:.1f}\n")
 
     thread = threading.Thread(target=sample, daemon=True)
     thread.start()
@@ -77,7 +85,13 @@ def slope(samples: list[tuple[int, float]], total: int, warmup: float) -> dict:
             "peak": max(b for _, b in samples)}
 
 
-def evaluation(overrides: list[str], every: float) -> list:
+def logged_samples(path: Path) -> list[tuple[int, float]]:
+    """Return the (progress, RSS MB) samples of a ``--samples`` file."""
+    rows = [line.split(",") for line in path.read_text().splitlines() if line.strip()]
+    return [(int(a), float(b)) for a, b in rows]
+
+
+def evaluation(overrides: list[str], every: float, log: Path | None = None) -> list:
     cfg = compose_config("evaluate", overrides)
     out = Path(cfg.out_dir)
 
@@ -85,7 +99,7 @@ def evaluation(overrides: list[str], every: float) -> list:
         path = out / "episodes.jsonl"
         return path.read_text().count("\n") if path.exists() else 0
 
-    return sampled(lambda: evaluate(cfg), done, every)
+    return sampled(lambda: evaluate(cfg), done, every, log)
 
 
 def training(iterations: int, every: float) -> list:
@@ -109,15 +123,26 @@ def main() -> None:
     ap.add_argument("--every", type=float, default=1.0, help="seconds between samples")
     ap.add_argument("--eval", default="", help="evaluate.py overrides of the evaluation "
                     "to measure instead (with out_dir=; --episodes, --envs, --max-steps unused)")
+    ap.add_argument("--samples", type=Path, help="append the evaluation's samples here")
+    ap.add_argument("--report", type=Path, help="report the slope of a --samples file")
     args = ap.parse_args()
     torch.set_num_threads(1)
+    if args.report:
+        samples = logged_samples(args.report)
+        ev = slope(samples, max(x for x, _ in samples), args.warmup)
+        row = [f"evaluation ({args.report.name})", f"episodes {samples[0][0]}..{samples[-1][0]}",
+               f"{100 * ev['per']:+.1f} MB / 100 episodes", f"{ev['start']:.0f}",
+               f"{ev['end']:.0f}", f"{ev['peak']:.0f}", ev["samples"]]
+        title = f"RSS slope after a {args.warmup:.0%} warm-up, {args.report}, {machine()}, CPU"
+        print(write_report(RESULTS, title, HEADER, [row]))
+        return
     overrides = args.eval.split() or [
         "eval=val", f"eval.num_episodes={args.episodes}", f"eval.num_envs={args.envs}",
         f"eval.max_steps={args.max_steps}", "eval.compile=false", "progress=false",
         "threads=1", f"out_dir={Path(tempfile.mkdtemp()) / 'eval'}"]
     cfg = compose_config("evaluate", overrides)
     episodes = cfg.eval.num_episodes or args.episodes
-    ev = slope(evaluation(overrides, args.every), episodes, args.warmup)
+    ev = slope(evaluation(overrides, args.every, args.samples), episodes, args.warmup)
     size = (" ".join(o for o in overrides if not o.startswith(("out_dir", "progress")))
             if args.eval else f"{args.episodes} episodes, B={args.envs}, <= {args.max_steps} steps")
     rows = [[f"evaluation ({cfg.eval.split})", size, f"{100 * ev['per']:+.1f} MB / 100 episodes",
@@ -128,8 +153,7 @@ def main() -> None:
                      f"{10 * tr['per']:+.1f} MB / 10 iterations", f"{tr['start']:.0f}",
                      f"{tr['end']:.0f}", f"{tr['peak']:.0f}", tr["samples"]])
     title = (f"RSS slope after a {args.warmup:.0%} warm-up, one process, {machine()}, CPU")
-    print(write_report(RESULTS, title, ["run", "size", "slope", "RSS after warm-up MB",
-                                        "RSS at end MB", "peak MB", "samples"], rows))
+    print(write_report(RESULTS, title, HEADER, rows))
 
 
 if __name__ == "__main__":
