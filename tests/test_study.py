@@ -1,5 +1,6 @@
 """The study's library: tables, jobs, status, the table writer, the findings judge, the
-failure flows, the transcribed paper figures and bad input, on hand-made records."""
+transcribed paper figures and bad input, on hand-made records (the failure analysis:
+tests/test_study_failures.py)."""
 
 import json
 import re
@@ -17,7 +18,6 @@ from torchnav.study.findings import (
 )
 from torchnav.study.jobs import run_job
 from torchnav.study.launch import check_jobs
-from torchnav.study.outcome_flows import outcome_flows, sankey_html, sankey_png
 from torchnav.study.paper_values import paper_value, paper_values
 from torchnav.study.plan import Job, StudySettings, study_jobs
 from torchnav.study.row_results import load_row
@@ -181,21 +181,6 @@ def test_findings_spec_names_real_rows_and_covers_a_to_k():
     with pytest.raises(ValueError, match="metric='SRR'; allowed"):
         parse_findings([{"id": "x", "claim": "", "tests": [
             {"plus": ["a"], "minus": ["b"], "metric": "SRR", "sign": 1}]}])
-
-
-# ------------------------------------------------------------------ failure flows
-def test_sankey_flows_sum_to_the_shared_episodes(tmp_path):
-    modes = ["success", "stuck", "wrong_object", "goal_never_seen", "success"]
-    ref = load_row([write_run(tmp_path / "r", [1, 0, 0, 0, 1], failures=modes)], 5)
-    other = load_row([write_run(tmp_path / "o", [0, 0, 1, 0, 1], failures=[
-        "wrong_object", "stuck", "success", "seen_not_reached", "success"])], 5)
-    flows = outcome_flows(ref.runs[0], other.runs[0])
-    assert sum(flows.values()) == 5
-    assert flows[("success", "success")] == 1 and flows[("success", "wrong_object")] == 1
-    assert sankey_png(flows, ("r", "o"), tmp_path / "s.png").stat().st_size > 1000
-    html = sankey_html(flows, ("r", "o"), tmp_path / "s.html").read_text()
-    assert "Sankey" in html or "sankey" in html
-    assert ref.failures() == {"success": 2, "wrong_object": 1, "stuck": 1, "goal_never_seen": 1}
 
 
 # ------------------------------------------------------------------ the paper's figures

@@ -1,95 +1,131 @@
-"""Failure analysis of a table: each row's outcome counts, and how episodes flow from the
-reference row's outcome to another row's (a Sankey diagram: plotly HTML, matplotlib PNG).
+"""Failure analysis of a table's rows, from their episode records: each episode's outcome,
+the outcome counts, how episodes flow from the reference row's outcome to another row's,
+and the funnel "goal seen?" -> "reached?" -> "stopped right?".
 
-Outcomes are the ``failure`` field of the episode records (:mod:`torchnav.eval.failures`).
-Flows pair the two rows' first runs episode by episode, so they sum to the episodes both
-hold.
+**Outcomes** are the ``failure`` field of the records (:mod:`torchnav.eval.failures`) with
+``wrong_object`` (stop called outside the success region) split by ``dts``, the
+geodesic distance from the stop to the success region of the episode's storey:
 
->>> a = [{"episode_index": 0, "failure": "success"}, {"episode_index": 1, "failure": "stuck"}]
->>> b = [{"episode_index": 0, "failure": "wrong_object"}, {"episode_index": 1, "failure": "stuck"}]
+* ``stopped_near_goal``: ``dts <= near`` (:data:`NEAR_GOAL_DISTANCE`, 1.0 m): the stop
+  lies within ``1 + near`` m of an instance of the goal category (success distance
+  1.0 m). The records cannot tell a real instance mislocated in the map, or stopping
+  short of it, from a false detection beside one.
+* ``stopped_at_false_positive``: ``dts > near``: no goal instance within 2 m of the stop.
+  The local planner stops within 0.75 m of a mapped goal cell (``stop_distance`` 0.25 m
+  from goal cells dilated by 0.5 m), so the cell it stopped at lay more than
+  ``0.25 + near`` = 1.25 m from every instance: the map held the goal category where the
+  episode has no goal (a false detection, a mask bled far onto the background, or an
+  instance on another storey), farther than a real instance's projection error on the
+  5 cm map. Derivable from every record (``dts`` was always stored).
+
+**Funnel** stages: the goal category reached the map (``goal_seen``: "seen",
+"never seen", "no map" for a chain without one), the agent stood in the success region
+at some step (``reached``), and how it ended (:data:`ENDS`: a stop inside the region is
+the success; a stop outside is split as above; "did not stop" ran out of time). A row
+whose records predate ``goal_seen`` / ``reached`` has no funnel (:func:`funnel_paths`
+returns None): its flows are not guessed.
+
+>>> a = [{"episode_index": 0, "failure": "success", "dts": 0.0},
+...      {"episode_index": 1, "failure": "wrong_object", "dts": 3.2}]
+>>> b = [{"episode_index": 0, "failure": "wrong_object", "dts": 0.4},
+...      {"episode_index": 1, "failure": "stuck", "dts": 5.0}]
 >>> outcome_flows(a, b)
-{('success', 'wrong_object'): 1, ('stuck', 'stuck'): 1}
+{('success', 'stopped_near_goal'): 1, ('stopped_at_false_positive', 'stuck'): 1}
+>>> funnel_paths([{**a[0], "goal_seen": True, "reached": True}])
+{('seen', 'reached', 'stopped inside'): 1}
 """
 
 from __future__ import annotations
 
+import math
 from collections import Counter
-from pathlib import Path
 
 from torchnav.eval.failures import FAILURE_MODES
+from torchnav.study.sankey import Sankey
+
+NEAR_GOAL_DISTANCE = 1.0  # m beyond the success region within which a stop is "near"
+OUTCOMES = ("success", "stopped_near_goal", "stopped_at_false_positive",
+            *(m for m in FAILURE_MODES if m not in ("success", "wrong_object")))
+SEEN = ("seen", "never seen", "no map")
+REACHED = ("reached", "not reached")
+ENDS = ("stopped inside", "stopped near the goal", "stopped at a false positive",
+        "did not stop")
+FUNNEL_STAGES = (SEEN, REACHED, ENDS)
+FUNNEL_TITLES = ("goal seen?", "reached?", "stopped right?")
+_END_OF = {"success": ENDS[0], "stopped_near_goal": ENDS[1],
+           "stopped_at_false_positive": ENDS[2]}
 
 
-def outcome_flows(ref: list[dict], other: list[dict]) -> dict[tuple[str, str], int]:
+def _check_near(near: float) -> float:
+    near = float(near)
+    if not (math.isfinite(near) and near >= 0):
+        raise ValueError(f"near: must be a finite number of metres >= 0, got {near!r}")
+    return near
+
+
+def episode_outcome(record: dict, near: float = NEAR_GOAL_DISTANCE) -> str:
+    """Return the record's outcome, one of :data:`OUTCOMES`."""
+    failure = record["failure"]
+    if failure not in FAILURE_MODES:
+        raise ValueError(f"failure={failure!r} (episode {record.get('episode_index')}) is "
+                         f"unknown; allowed: {list(FAILURE_MODES)}")
+    if failure != "wrong_object":
+        return failure
+    return ("stopped_near_goal" if float(record["dts"]) <= _check_near(near)
+            else "stopped_at_false_positive")
+
+
+def outcome_counts(records: list[dict], near: float = NEAR_GOAL_DISTANCE) -> dict[str, int]:
+    """Return {outcome: episodes} over ``records``, in :data:`OUTCOMES` order."""
+    counts = Counter(episode_outcome(r, near) for r in records)
+    return {m: counts[m] for m in OUTCOMES if counts.get(m)}
+
+
+def outcome_flows(ref: list[dict], other: list[dict],
+                  near: float = NEAR_GOAL_DISTANCE) -> dict[tuple[str, str], int]:
     """Return {(reference outcome, other outcome): episodes} over their shared episodes."""
-    a = {r["episode_index"]: r["failure"] for r in ref}
-    b = {r["episode_index"]: r["failure"] for r in other}
+    a = {r["episode_index"]: episode_outcome(r, near) for r in ref}
+    b = {r["episode_index"]: episode_outcome(r, near) for r in other}
     return dict(Counter((a[i], b[i]) for i in sorted(set(a) & set(b))))
 
 
-def _nodes(flows: dict[tuple[str, str], int]) -> tuple[list[str], list[str]]:
-    left = [m for m in FAILURE_MODES if any(k[0] == m for k in flows)]
-    right = [m for m in FAILURE_MODES if any(k[1] == m for k in flows)]
-    return left, right
+def outcome_sankey(flows: dict[tuple[str, str], int], names: tuple[str, str]) -> Sankey:
+    """Return the Sankey of :func:`outcome_flows` between rows ``names`` (ref, other)."""
+    return Sankey((OUTCOMES, OUTCOMES), {(0, a, b): n for (a, b), n in flows.items()},
+                  (f"{names[0]}:", f"{names[1]}:"),
+                  f"episode outcomes: {names[0]} -> {names[1]}")
 
 
-def sankey_html(flows: dict[tuple[str, str], int], names: tuple[str, str], path: Path) -> Path:
-    """Write an interactive plotly Sankey of ``flows`` to ``path`` (plotly.js from its CDN)."""
-    import plotly.graph_objects as go
-
-    left, right = _nodes(flows)
-    labels = [f"{names[0]}: {m}" for m in left] + [f"{names[1]}: {m}" for m in right]
-    src = [left.index(a) for a, _ in flows]
-    dst = [len(left) + right.index(b) for _, b in flows]
-    fig = go.Figure(go.Sankey(node={"label": labels, "pad": 12},
-                              link={"source": src, "target": dst, "value": list(flows.values())}))
-    fig.update_layout(title=f"episode outcomes: {names[0]} -> {names[1]}")
-    fig.write_html(path, include_plotlyjs="cdn")
-    return path
+def funnel_available(records: list[dict]) -> bool:
+    """Return whether every record holds ``goal_seen`` and ``reached`` (records written
+    before they were recorded lack them)."""
+    return all("goal_seen" in r and "reached" in r for r in records)
 
 
-def sankey_png(flows: dict[tuple[str, str], int], names: tuple[str, str], path: Path) -> Path:
-    """Draw the Sankey of ``flows`` with matplotlib (no browser needed) to ``path``."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
+def funnel_path(record: dict, near: float = NEAR_GOAL_DISTANCE) -> tuple[str, str, str]:
+    """Return the record's (seen, reached, end) nodes of the funnel."""
+    seen = record["goal_seen"]
+    return ({True: SEEN[0], False: SEEN[1], None: SEEN[2]}[seen],
+            REACHED[0] if record["reached"] else REACHED[1],
+            _END_OF.get(episode_outcome(record, near), ENDS[3]))
 
-    left, right = _nodes(flows)
-    total = sum(flows.values())
-    gap = 0.02 * total
 
-    def spans(modes, side):
-        out, y = {}, 0.0
-        for m in modes:
-            n = sum(v for k, v in flows.items() if k[side] == m)
-            out[m] = [y, y + n]
-            y += n + gap
-        return out
+def funnel_paths(records: list[dict], near: float = NEAR_GOAL_DISTANCE
+                 ) -> dict[tuple[str, str, str], int] | None:
+    """Return {(seen, reached, end): episodes} over ``records``, or None when some record
+    lacks ``goal_seen`` or ``reached`` (:func:`funnel_available`)."""
+    if not funnel_available(records):
+        return None
+    paths = Counter(funnel_path(r, near) for r in records)
+    order = {p: i for i, p in enumerate((s, r, e) for s in SEEN for r in REACHED for e in ENDS)}
+    return dict(sorted(paths.items(), key=lambda kv: order[kv[0]]))
 
-    ls, rs = spans(left, 0), spans(right, 1)
-    lcur = {m: s[0] for m, s in ls.items()}
-    rcur = {m: s[0] for m, s in rs.items()}
-    colors = dict(zip(FAILURE_MODES, plt.cm.tab10.colors, strict=False))
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    t = np.linspace(0, 1, 50)
-    ease = 3 * t ** 2 - 2 * t ** 3
-    order = sorted(flows.items(), key=lambda kv: (left.index(kv[0][0]), right.index(kv[0][1])))
-    for (a, b), n in order:
-        y0, y1 = lcur[a], rcur[b]
-        lcur[a] += n
-        rcur[b] += n
-        lo = y0 + (y1 - y0) * ease
-        ax.fill_between(0.1 + 0.8 * t, lo, lo + n, color=colors[a], alpha=0.45, lw=0)
-    for spans_, x, ha in ((ls, 0.0, "right"), (rs, 0.9, "left")):
-        for m, (y0, y1) in spans_.items():
-            ax.add_patch(plt.Rectangle((x, y0), 0.1, y1 - y0, color=colors[m]))
-            ax.text(x - 0.01 if ha == "right" else x + 0.11, (y0 + y1) / 2,
-                    f"{m} ({y1 - y0:.0f})", ha=ha, va="center", fontsize=8)
-    ax.set_xlim(-0.45, 1.45)
-    ax.set_ylim(max(s[1] for s in [*ls.values(), *rs.values()]) + gap, -gap)
-    ax.axis("off")
-    ax.set_title(f"{names[0]} -> {names[1]} ({total} episodes)", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+
+def funnel_sankey(paths: dict[tuple[str, str, str], int], name: str) -> Sankey:
+    """Return the funnel's Sankey (seen -> reached -> end) of a row's :func:`funnel_paths`."""
+    links = Counter()
+    for (s, r, e), n in paths.items():
+        links[0, s, r] += n
+        links[1, r, e] += n
+    return Sankey(FUNNEL_STAGES, dict(links), FUNNEL_TITLES,
+                  f"{name}: goal seen? -> reached? -> stopped right?")

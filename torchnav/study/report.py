@@ -2,8 +2,9 @@
 its run folders hold (rows without results show as such; nothing is recomputed).
 
 Per table, under its folder (:func:`~torchnav.study.plan.table_dir`): ``table.{md,csv,json}``,
-``failures.{md,json}`` (outcome counts per row), ``sankey_<row>.{html,png}`` (reference row
--> row) and ``forest.png``; under the study's root: ``findings.{md,json}`` and
+``failures.{md,json}`` (outcome and funnel counts per row), ``sankey_<row>.{html,png}``
+(reference row -> row), ``funnel_<row>.{html,png}`` (goal seen? -> reached? -> stopped
+right?) and ``forest.png``; under the study's root: ``findings.{md,json}`` and
 ``forest.png`` (every table). ``results.md`` gathers them (``docs/results.md`` for the
 tables' own splits).
 """
@@ -13,11 +14,19 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from torchnav.eval.failures import FAILURE_MODES
 from torchnav.study.findings import findings_markdown, judge_findings, load_findings
 from torchnav.study.forest_plot import forest_entries, forest_plot
 from torchnav.study.nested_compose import nested_config
-from torchnav.study.outcome_flows import outcome_flows, sankey_html, sankey_png
+from torchnav.study.outcome_flows import (
+    FUNNEL_STAGES,
+    NEAR_GOAL_DISTANCE,
+    OUTCOMES,
+    funnel_paths,
+    funnel_sankey,
+    outcome_counts,
+    outcome_flows,
+    outcome_sankey,
+)
 from torchnav.study.plan import (
     StudySettings,
     eval_split_overrides,
@@ -27,6 +36,7 @@ from torchnav.study.plan import (
     table_dir,
 )
 from torchnav.study.row_results import RowData, load_row
+from torchnav.study.sankey import sankey_html, sankey_png
 from torchnav.study.status import row_status, split_size
 from torchnav.study.table_writer import table_rows, write_table
 from torchnav.study.tables import Table
@@ -66,17 +76,85 @@ def rule_of(settings: StudySettings, table: Table) -> str:
     return f"Split `{split}`; " + "; ".join(sorted(rules))
 
 
+FUNNEL_NOTE = ("its records predate `goal_seen` / `reached`; re-run its evaluation for the "
+               "funnel")
+
+
+def _share(n: int, total: int) -> str:
+    return f"{n} ({100 * n / total:.0f} %)"
+
+
 def failures_markdown(table: Table, rows: dict[str, RowData]) -> str:
-    """Return the outcome counts (all seeds) per row with results, as markdown."""
-    counts = {n: d.failures() for n, d in rows.items()}
-    modes = [m for m in FAILURE_MODES if any(m in c for c in counts.values())]
+    """Return the outcome counts and the funnel counts (all seeds) per row with results,
+    as markdown."""
+    counts = {n: outcome_counts(d.records) for n, d in rows.items()}
+    modes = [m for m in OUTCOMES if any(m in c for c in counts.values())]
     lines = [f"#### Failure breakdown: {table.title}", "",
+             "Episodes of every seed. `stopped_near_goal` / `stopped_at_false_positive`: stop "
+             f"called outside the success region, within / more than {NEAR_GOAL_DISTANCE} m "
+             "of it (no goal instance within 2 m: the map held the goal where there is "
+             "none); see docs/study.md.", "",
              "| row | " + " | ".join(modes) + " |", "|" + "---|" * (len(modes) + 1)]
     for n, c in counts.items():
         total = sum(c.values())
-        lines.append(f"| {table.rows[n].label} | " + " | ".join(
-            f"{c.get(m, 0)} ({100 * c.get(m, 0) / total:.0f} %)" for m in modes) + " |")
+        lines.append(f"| {table.rows[n].label} | "
+                     + " | ".join(_share(c.get(m, 0), total) for m in modes) + " |")
+    sankeys = {n: funnel_sankey(p, n) for n, d in rows.items()
+               if (p := funnel_paths(d.records)) is not None}
+    stages = {n: {m: k for c in range(3) for m, k in s.node_totals(c).items()}
+              for n, s in sankeys.items()}
+    nodes = [m for stage in FUNNEL_STAGES for m in stage
+             if m != "no map" or any(s.get(m) for s in stages.values())]
+    lines += ["", f"#### Funnel: goal seen? -> reached? -> stopped right?: {table.title}", "",
+              "Each stage sums to the row's episodes (every seed); `reached`: stood in the "
+              "success region at some step; the flows are in `failures.json` and "
+              "`funnel_<row>.html`.", "",
+              "| row | episodes | " + " | ".join(nodes) + " |",
+              "|" + "---|" * (len(nodes) + 2)]
+    for n, d in rows.items():
+        s = stages.get(n)
+        if s is None:
+            lines.append(f"| {table.rows[n].label} | {len(d.records)} | n/a: {FUNNEL_NOTE} |")
+            continue
+        total = len(d.records)
+        lines.append(f"| {table.rows[n].label} | {total} | "
+                     + " | ".join(_share(s.get(m, 0), total) for m in nodes) + " |")
     return "\n".join(lines)
+
+
+def failures_json(rows: dict[str, RowData]) -> dict:
+    """Return each row's outcome counts and funnel paths (None, with a note, for records
+    that predate ``goal_seen`` / ``reached``)."""
+    out = {}
+    for n, d in rows.items():
+        paths = funnel_paths(d.records)
+        out[n] = {"episodes": len(d.records), "outcomes": outcome_counts(d.records),
+                  "funnel": None if paths is None else [
+                      {"seen": s, "reached": r, "end": e, "episodes": k}
+                      for (s, r, e), k in paths.items()]}
+        if paths is None:
+            out[n]["funnel_note"] = FUNNEL_NOTE
+    return {"near_goal_distance_m": NEAR_GOAL_DISTANCE, "rows": out}
+
+
+def write_failure_analysis(table: Table, rows: dict[str, RowData], out: Path) -> str:
+    """Write ``failures.{md,json}``, ``sankey_<row>.{html,png}`` (reference row -> row) and
+    ``funnel_<row>.{html,png}`` into ``out``; return the markdown."""
+    fmd = failures_markdown(table, rows)
+    (out / "failures.md").write_text(fmd + "\n")
+    (out / "failures.json").write_text(json.dumps(failures_json(rows), indent=1))
+    for name, data in rows.items():
+        ref = table.reference_of(table.rows[name])
+        if name != ref and ref in rows:
+            s = outcome_sankey(outcome_flows(rows[ref].runs[0], data.runs[0]), (ref, name))
+            sankey_html(s, out / f"sankey_{name}.html")
+            sankey_png(s, out / f"sankey_{name}.png")
+        paths = funnel_paths(data.records)
+        if paths is not None:
+            s = funnel_sankey(paths, name)
+            sankey_html(s, out / f"funnel_{name}.html")
+            sankey_png(s, out / f"funnel_{name}.png")
+    return fmd
 
 
 def write_table_report(settings: StudySettings, table: Table) -> tuple[list[dict], str,
@@ -89,17 +167,7 @@ def write_table_report(settings: StudySettings, table: Table) -> tuple[list[dict
     entries = table_rows(table, rows, init, states)
     md = write_table(table, entries, rule_of(settings, table), out)
     if rows:
-        fmd = failures_markdown(table, rows)
-        (out / "failures.md").write_text(fmd + "\n")
-        (out / "failures.json").write_text(json.dumps({n: d.failures() for n, d in rows.items()},
-                                                      indent=1))
-        md += "\n\n" + fmd
-        for name, data in rows.items():
-            ref = table.reference_of(table.rows[name])
-            if name != ref and ref in rows:
-                flows = outcome_flows(rows[ref].runs[0], data.runs[0])
-                sankey_html(flows, (ref, name), out / f"sankey_{name}.html")
-                sankey_png(flows, (ref, name), out / f"sankey_{name}.png")
+        md += "\n\n" + write_failure_analysis(table, rows, out)
     forest_plot(forest_entries(entries), out / "forest.png")
     return entries, md, rows
 
@@ -129,7 +197,8 @@ def write_report(settings: StudySettings, tables: list[Table], all_tables: list[
                   if (out / f).exists()]
     figures = (f"Figures: `{root}/forest.png` (every table's paired SR / SPL differences), "
                f"and per table `{root}/<table>/forest.png`, `sankey_<row>.html` / `.png` "
-               "(the reference row's episode outcomes -> the row's; PNGs drawn with "
+               "(the reference row's episode outcomes -> the row's), `funnel_<row>.html` / "
+               "`.png` (goal seen? -> reached? -> stopped right?; PNGs drawn with "
                "matplotlib), `failures.md`.")
     doc = "\n\n".join(["## Findings, judged", fmd, figures, "## Tables", *parts])
     if results_doc is not None:

@@ -16,14 +16,12 @@ against its negative episodes (:func:`torchnav.eval.paired.sign_test_p`).
 
 from __future__ import annotations
 
-from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import torch
 
-from torchnav.eval.failures import FAILURE_MODES
 from torchnav.eval.house_bootstrap import house_half_widths
 from torchnav.eval.metrics import METRIC_NAMES, summarize
 from torchnav.eval.paired import difference, sign_test_p
@@ -55,10 +53,10 @@ class RowData:
             out.update(house_half_widths(per, [self.houses[i] for i in eps]))
         return out
 
-    def failures(self) -> dict[str, int]:
-        """Return the outcome counts over every run's episodes (seeds counted apart)."""
-        counts = Counter(r["failure"] for run in self.runs for r in run)
-        return {m: counts[m] for m in FAILURE_MODES if counts.get(m)}
+    @property
+    def records(self) -> list[dict]:
+        """Every run's episode records (seeds counted apart), for the failure analysis."""
+        return [r for run in self.runs for r in run]
 
 
 def load_row(dirs: Sequence[str | Path], total: int) -> RowData | None:
