@@ -12,6 +12,7 @@ from torchnav.study.outcome_flows import (
     episode_outcome,
     funnel_paths,
     funnel_sankey,
+    new_and_gone,
     outcome_flows,
     outcome_sankey,
 )
@@ -26,9 +27,9 @@ FUNNEL_CASES = [
     ((True, True, "wrong_object", 0.3), ("seen", "reached", "stopped near the goal")),
     ((True, False, "wrong_object", 1.0), ("seen", "not reached", "stopped near the goal")),
     ((True, False, "wrong_object", 4.0), ("seen", "not reached",
-                                          "stopped at a false positive")),
+                                          "stopped far from the goal")),
     ((False, False, "wrong_object", 1.01), ("never seen", "not reached",
-                                            "stopped at a false positive")),
+                                            "stopped far from the goal")),
     ((False, False, "goal_never_seen", 6.0), ("never seen", "not reached", "did not stop")),
     ((True, True, "stuck", 2.0), ("seen", "reached", "did not stop")),
     ((True, False, "wrong_floor", 3.0), ("seen", "not reached", "did not stop")),
@@ -58,7 +59,7 @@ def case_records(funnel: bool = True) -> list[dict]:
 def test_a_stop_outside_the_region_is_near_within_1_m_of_it_else_a_false_positive():
     outcomes = [episode_outcome(r) for r in case_records()]
     assert outcomes == ["success", "stopped_near_goal", "stopped_near_goal",
-                        "stopped_at_false_positive", "stopped_at_false_positive",
+                        "stopped_far_from_goal", "stopped_far_from_goal",
                         "goal_never_seen", "stuck", "wrong_floor", "not_reached"]
     assert episode_outcome(record(0, True, False, "wrong_object", 1.5), near=2.0) == \
         "stopped_near_goal"
@@ -74,7 +75,7 @@ def test_funnel_paths_and_flows_sum_to_the_episodes():
     s = funnel_sankey(paths, "row")
     assert s.node_totals(0) == {"seen": 6, "never seen": 2, "no map": 1}
     assert s.node_totals(2) == {"stopped inside": 1, "stopped near the goal": 2,
-                                "stopped at a false positive": 2, "did not stop": 4}
+                                "stopped far from the goal": 2, "did not stop": 4}
     for gap in (0, 1):  # both link columns carry every episode
         assert sum(n for k, n in s.links.items() if k[0] == gap) == len(FUNNEL_CASES)
     assert s.links[0, "seen", "not reached"] == 3 and s.links[1, "reached", "did not stop"] == 1
@@ -97,12 +98,13 @@ def test_reference_to_row_flows_sum_to_the_shared_episodes(tmp_path):
     other = load_row([write_records(tmp_path / "o", other_recs)], 9)
     flows = outcome_flows(ref.runs[0], other.runs[0])
     assert sum(flows.values()) == 5  # the episodes both rows hold
-    assert flows == {("success", "stopped_at_false_positive"): 1,
+    assert flows == {("success", "stopped_far_from_goal"): 1,
                      ("stopped_near_goal", "success"): 2,
-                     ("stopped_at_false_positive", "success"): 2}
+                     ("stopped_far_from_goal", "success"): 2}
+    assert new_and_gone(flows, "stopped_far_from_goal") == (1, 2)
     s = outcome_sankey(flows, ("r", "o"))
     assert s.node_totals(0) == {"success": 1, "stopped_near_goal": 2,
-                                "stopped_at_false_positive": 2}
+                                "stopped_far_from_goal": 2}
     assert sankey_png(s, tmp_path / "s.png").stat().st_size > 1000
     assert "sankey" in sankey_html(s, tmp_path / "s.html").read_text().lower()
 
@@ -110,25 +112,33 @@ def test_reference_to_row_flows_sum_to_the_shared_episodes(tmp_path):
 def test_report_writes_breakdown_funnel_and_notes_rows_that_predate_it(tmp_path):
     table = parse_table("t", {"title": "T", "reference": "new", "rows": {
         "new": {"eval": []}, "old": {"eval": [], "label": "Old run"}}})
+    old = case_records(funnel=False)  # vs new: episodes 0, 1 stop far, 3 succeeds
+    old[0] = record(0, None, None, "wrong_object", 3.0, funnel=False)
+    old[1] = record(1, None, None, "wrong_object", 2.0, funnel=False)
+    old[3] = record(3, None, None, "success", 0.0, funnel=False)
     rows = {"new": load_row([write_records(tmp_path / "n0", case_records()),
                              write_records(tmp_path / "n1", case_records())], 9),
-            "old": load_row([write_records(tmp_path / "o", case_records(funnel=False))], 9)}
+            "old": load_row([write_records(tmp_path / "o", old)], 9)}
     md = failures_markdown(table, rows)
     breakdown = next(x for x in md.splitlines() if x.startswith("| new |"))
     assert "| 2 (11 %) | 4 (22 %) | 4 (22 %) |" in breakdown  # both seeds counted
-    assert "stopped_at_false_positive" in md and "wrong_object" not in md
+    assert breakdown.endswith("| - |")  # the reference row
+    assert next(x for x in md.splitlines() if x.startswith("| Old run | 1 (11 %)")).endswith(
+        "| +2 / -1 of 9 |")
+    assert "stopped_far_from_goal" in md and "wrong_object" not in md
     funnel = [x for x in md.splitlines() if x.startswith("| new | 18 |")]
     assert funnel == ["| new | 18 | 12 (67 %) | 4 (22 %) | 2 (11 %) | 6 (33 %) | 12 (67 %) "
                       "| 2 (11 %) | 4 (22 %) | 4 (22 %) | 8 (44 %) |"]
     assert "| Old run | 9 | n/a: its records predate `goal_seen` / `reached`" in md
-    data = failures_json(rows)
+    data = failures_json(table, rows)
     assert data["near_goal_distance_m"] == 1.0
     assert sum(p["episodes"] for p in data["rows"]["new"]["funnel"]) == 18
     assert data["rows"]["old"]["funnel"] is None and "funnel_note" in data["rows"]["old"]
     assert data["rows"]["new"]["outcomes"] == {  # both seeds
-        "success": 2, "stopped_near_goal": 4, "stopped_at_false_positive": 4,
+        "success": 2, "stopped_near_goal": 4, "stopped_far_from_goal": 4,
         "wrong_floor": 2, "stuck": 2, "goal_never_seen": 2, "not_reached": 2}
-    assert data["rows"]["old"]["outcomes"]["stopped_at_false_positive"] == 2  # from dts
+    assert data["rows"]["old"]["outcomes"]["stopped_far_from_goal"] == 3  # from dts
+    assert data["rows"]["old"]["far_vs_reference"] == {"new": 2, "gone": 1, "episodes": 9}
 
     write_failure_analysis(table, rows, tmp_path)
     for name in ("failures.md", "failures.json", "sankey_old.html", "sankey_old.png",

@@ -4,24 +4,25 @@ and the funnel "goal seen?" -> "reached?" -> "stopped right?".
 
 **Outcomes** are the ``failure`` field of the records (:mod:`torchnav.eval.failures`) with
 ``wrong_object`` (stop called outside the success region) split by ``dts``, the
-geodesic distance from the stop to the success region of the episode's storey:
+geodesic distance (around walls) from the stop to the success region of the episode's
+storey, which every record holds:
 
-* ``stopped_near_goal``: ``dts <= near`` (:data:`NEAR_GOAL_DISTANCE`, 1.0 m): the stop
-  lies within ``1 + near`` m of an instance of the goal category (success distance
-  1.0 m). The records cannot tell a real instance mislocated in the map, or stopping
-  short of it, from a false detection beside one.
-* ``stopped_at_false_positive``: ``dts > near``: no goal instance within 2 m of the stop.
-  The local planner stops within 0.75 m of a mapped goal cell (``stop_distance`` 0.25 m
-  from goal cells dilated by 0.5 m), so the cell it stopped at lay more than
-  ``0.25 + near`` = 1.25 m from every instance: the map held the goal category where the
-  episode has no goal (a false detection, a mask bled far onto the background, or an
-  instance on another storey), farther than a real instance's projection error on the
-  5 cm map. Derivable from every record (``dts`` was always stored).
+* ``stopped_near_goal``: ``dts <= near`` (:data:`NEAR_GOAL_DISTANCE`, 1.0 m), a stop
+  within ``1 + near`` m of a goal instance (success distance 1.0 m): stopping short of a
+  real instance or one mapped a little off, or a false detection beside one.
+* ``stopped_far_from_goal``: ``dts > near``. The local planner stops within 0.75 m of a
+  mapped goal cell (``stop_distance`` 0.25 m from goal cells dilated by 0.5 m), so the
+  map held the goal category where no instance of the episode's storey is reachable
+  within ``0.25 + near`` m: a false detection (the issue's "stopped at a false
+  positive"), or, as ground-truth detections show, a goal behind a wall (the dilation
+  crosses it, the geodesic runs around) or on another storey. One row's records cannot
+  tell these apart; its far stops beyond those of the ground-truth row (the perception
+  table's reference) are the detections' doing: :func:`new_and_gone` of the flows.
 
 **Funnel** stages: the goal category reached the map (``goal_seen``: "seen",
 "never seen", "no map" for a chain without one), the agent stood in the success region
 at some step (``reached``), and how it ended (:data:`ENDS`: a stop inside the region is
-the success; a stop outside is split as above; "did not stop" ran out of time). A row
+the success, a stop outside is split as above, "did not stop" ran out of time). A row
 whose records predate ``goal_seen`` / ``reached`` has no funnel (:func:`funnel_paths`
 returns None): its flows are not guessed.
 
@@ -30,7 +31,9 @@ returns None): its flows are not guessed.
 >>> b = [{"episode_index": 0, "failure": "wrong_object", "dts": 0.4},
 ...      {"episode_index": 1, "failure": "stuck", "dts": 5.0}]
 >>> outcome_flows(a, b)
-{('success', 'stopped_near_goal'): 1, ('stopped_at_false_positive', 'stuck'): 1}
+{('success', 'stopped_near_goal'): 1, ('stopped_far_from_goal', 'stuck'): 1}
+>>> new_and_gone(outcome_flows(a, b), "stopped_far_from_goal")
+(0, 1)
 >>> funnel_paths([{**a[0], "goal_seen": True, "reached": True}])
 {('seen', 'reached', 'stopped inside'): 1}
 """
@@ -44,16 +47,16 @@ from torchnav.eval.failures import FAILURE_MODES
 from torchnav.study.sankey import Sankey
 
 NEAR_GOAL_DISTANCE = 1.0  # m beyond the success region within which a stop is "near"
-OUTCOMES = ("success", "stopped_near_goal", "stopped_at_false_positive",
+OUTCOMES = ("success", "stopped_near_goal", "stopped_far_from_goal",
             *(m for m in FAILURE_MODES if m not in ("success", "wrong_object")))
 SEEN = ("seen", "never seen", "no map")
 REACHED = ("reached", "not reached")
-ENDS = ("stopped inside", "stopped near the goal", "stopped at a false positive",
+ENDS = ("stopped inside", "stopped near the goal", "stopped far from the goal",
         "did not stop")
 FUNNEL_STAGES = (SEEN, REACHED, ENDS)
 FUNNEL_TITLES = ("goal seen?", "reached?", "stopped right?")
 _END_OF = {"success": ENDS[0], "stopped_near_goal": ENDS[1],
-           "stopped_at_false_positive": ENDS[2]}
+           "stopped_far_from_goal": ENDS[2]}
 
 
 def _check_near(near: float) -> float:
@@ -72,7 +75,7 @@ def episode_outcome(record: dict, near: float = NEAR_GOAL_DISTANCE) -> str:
     if failure != "wrong_object":
         return failure
     return ("stopped_near_goal" if float(record["dts"]) <= _check_near(near)
-            else "stopped_at_false_positive")
+            else "stopped_far_from_goal")
 
 
 def outcome_counts(records: list[dict], near: float = NEAR_GOAL_DISTANCE) -> dict[str, int]:
@@ -87,6 +90,14 @@ def outcome_flows(ref: list[dict], other: list[dict],
     a = {r["episode_index"]: episode_outcome(r, near) for r in ref}
     b = {r["episode_index"]: episode_outcome(r, near) for r in other}
     return dict(Counter((a[i], b[i]) for i in sorted(set(a) & set(b))))
+
+
+def new_and_gone(flows: dict[tuple[str, str], int], outcome: str) -> tuple[int, int]:
+    """Return the episodes of :func:`outcome_flows` that end in ``outcome`` in the other
+    row but not in the reference, and those that do in the reference but not the other."""
+    new = sum(n for (a, b), n in flows.items() if b == outcome != a)
+    gone = sum(n for (a, b), n in flows.items() if a == outcome != b)
+    return new, gone
 
 
 def outcome_sankey(flows: dict[tuple[str, str], int], names: tuple[str, str]) -> Sankey:

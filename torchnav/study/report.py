@@ -23,6 +23,7 @@ from torchnav.study.outcome_flows import (
     OUTCOMES,
     funnel_paths,
     funnel_sankey,
+    new_and_gone,
     outcome_counts,
     outcome_flows,
     outcome_sankey,
@@ -84,51 +85,94 @@ def _share(n: int, total: int) -> str:
     return f"{n} ({100 * n / total:.0f} %)"
 
 
-def failures_markdown(table: Table, rows: dict[str, RowData]) -> str:
-    """Return the outcome counts and the funnel counts (all seeds) per row with results,
-    as markdown."""
+def reference_flows(table: Table, rows: dict[str, RowData]
+                    ) -> dict[str, tuple[str, dict[tuple[str, str], int]]]:
+    """Return {row: (its reference row, :func:`outcome_flows` of their first runs)} for the
+    rows whose reference row has results."""
+    out = {}
+    for name, data in rows.items():
+        ref = table.reference_of(table.rows[name])
+        if name != ref and ref in rows:
+            out[name] = ref, outcome_flows(rows[ref].runs[0], data.runs[0])
+    return out
+
+
+def far_vs_reference(table: Table, rows: dict[str, RowData]) -> dict[str, dict[str, int]]:
+    """Return per row of :func:`reference_flows` its far stops beside its reference's:
+    ``new`` (the row stopped far from the goal, the reference did not), ``gone`` (the
+    reverse) and ``episodes`` (shared)."""
+    out = {}
+    for name, (_, flows) in reference_flows(table, rows).items():
+        new, gone = new_and_gone(flows, "stopped_far_from_goal")
+        out[name] = {"new": new, "gone": gone, "episodes": sum(flows.values())}
+    return out
+
+
+def breakdown_markdown(table: Table, rows: dict[str, RowData]) -> str:
+    """Return the outcome counts (all seeds) per row with results, and its far stops beside
+    its reference row's, as markdown."""
     counts = {n: outcome_counts(d.records) for n, d in rows.items()}
     modes = [m for m in OUTCOMES if any(m in c for c in counts.values())]
+    far = far_vs_reference(table, rows)
     lines = [f"#### Failure breakdown: {table.title}", "",
-             "Episodes of every seed. `stopped_near_goal` / `stopped_at_false_positive`: stop "
+             "Episodes of every seed. `stopped_near_goal` / `stopped_far_from_goal`: stop "
              f"called outside the success region, within / more than {NEAR_GOAL_DISTANCE} m "
-             "of it (no goal instance within 2 m: the map held the goal where there is "
-             "none); see docs/study.md.", "",
-             "| row | " + " | ".join(modes) + " |", "|" + "---|" * (len(modes) + 1)]
+             "of it (far: the map held the goal where none is reachable nearby: a false "
+             "detection, a goal behind a wall or on another storey). Far vs ref: episodes "
+             "(first seed) this row stopped far and its reference did not / the reverse; "
+             "against a ground-truth reference, the first are the detections' doing. See "
+             "docs/study.md.", "",
+             "| row | " + " | ".join(modes) + " | far vs ref |",
+             "|" + "---|" * (len(modes) + 2)]
     for n, c in counts.items():
         total = sum(c.values())
+        f = far.get(n)
+        vs = f"+{f['new']} / -{f['gone']} of {f['episodes']}" if f else "-"
         lines.append(f"| {table.rows[n].label} | "
-                     + " | ".join(_share(c.get(m, 0), total) for m in modes) + " |")
+                     + " | ".join(_share(c.get(m, 0), total) for m in modes) + f" | {vs} |")
+    return "\n".join(lines)
+
+
+def funnel_markdown(table: Table, rows: dict[str, RowData]) -> str:
+    """Return the funnel's stage counts (all seeds) per row with results, as markdown (a
+    note for a row whose records predate it)."""
     sankeys = {n: funnel_sankey(p, n) for n, d in rows.items()
                if (p := funnel_paths(d.records)) is not None}
     stages = {n: {m: k for c in range(3) for m, k in s.node_totals(c).items()}
               for n, s in sankeys.items()}
     nodes = [m for stage in FUNNEL_STAGES for m in stage
              if m != "no map" or any(s.get(m) for s in stages.values())]
-    lines += ["", f"#### Funnel: goal seen? -> reached? -> stopped right?: {table.title}", "",
-              "Each stage sums to the row's episodes (every seed); `reached`: stood in the "
-              "success region at some step; the flows are in `failures.json` and "
-              "`funnel_<row>.html`.", "",
-              "| row | episodes | " + " | ".join(nodes) + " |",
-              "|" + "---|" * (len(nodes) + 2)]
+    lines = [f"#### Funnel: goal seen? -> reached? -> stopped right?: {table.title}", "",
+             "Each stage sums to the row's episodes (every seed); `reached`: stood in the "
+             "success region at some step; the flows are in `failures.json` and "
+             "`funnel_<row>.html`.", "",
+             "| row | episodes | " + " | ".join(nodes) + " |",
+             "|" + "---|" * (len(nodes) + 2)]
     for n, d in rows.items():
         s = stages.get(n)
-        if s is None:
-            lines.append(f"| {table.rows[n].label} | {len(d.records)} | n/a: {FUNNEL_NOTE} |")
-            continue
         total = len(d.records)
-        lines.append(f"| {table.rows[n].label} | {total} | "
-                     + " | ".join(_share(s.get(m, 0), total) for m in nodes) + " |")
+        if s is None:
+            lines.append(f"| {table.rows[n].label} | {total} | n/a: {FUNNEL_NOTE} |")
+        else:
+            lines.append(f"| {table.rows[n].label} | {total} | "
+                         + " | ".join(_share(s.get(m, 0), total) for m in nodes) + " |")
     return "\n".join(lines)
 
 
-def failures_json(rows: dict[str, RowData]) -> dict:
-    """Return each row's outcome counts and funnel paths (None, with a note, for records
-    that predate ``goal_seen`` / ``reached``)."""
+def failures_markdown(table: Table, rows: dict[str, RowData]) -> str:
+    """Return the failure breakdown and the funnel of a table's rows with results."""
+    return breakdown_markdown(table, rows) + "\n\n" + funnel_markdown(table, rows)
+
+
+def failures_json(table: Table, rows: dict[str, RowData]) -> dict:
+    """Return each row's outcome counts, far stops vs its reference and funnel paths (None,
+    with a note, for records that predate ``goal_seen`` / ``reached``)."""
+    far = far_vs_reference(table, rows)
     out = {}
     for n, d in rows.items():
         paths = funnel_paths(d.records)
         out[n] = {"episodes": len(d.records), "outcomes": outcome_counts(d.records),
+                  "far_vs_reference": far.get(n),
                   "funnel": None if paths is None else [
                       {"seen": s, "reached": r, "end": e, "episodes": k}
                       for (s, r, e), k in paths.items()]}
@@ -142,13 +186,12 @@ def write_failure_analysis(table: Table, rows: dict[str, RowData], out: Path) ->
     ``funnel_<row>.{html,png}`` into ``out``; return the markdown."""
     fmd = failures_markdown(table, rows)
     (out / "failures.md").write_text(fmd + "\n")
-    (out / "failures.json").write_text(json.dumps(failures_json(rows), indent=1))
+    (out / "failures.json").write_text(json.dumps(failures_json(table, rows), indent=1))
+    for name, (ref, flows) in reference_flows(table, rows).items():
+        s = outcome_sankey(flows, (ref, name))
+        sankey_html(s, out / f"sankey_{name}.html")
+        sankey_png(s, out / f"sankey_{name}.png")
     for name, data in rows.items():
-        ref = table.reference_of(table.rows[name])
-        if name != ref and ref in rows:
-            s = outcome_sankey(outcome_flows(rows[ref].runs[0], data.runs[0]), (ref, name))
-            sankey_html(s, out / f"sankey_{name}.html")
-            sankey_png(s, out / f"sankey_{name}.png")
         paths = funnel_paths(data.records)
         if paths is not None:
             s = funnel_sankey(paths, name)
