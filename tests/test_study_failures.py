@@ -153,5 +153,7 @@ def test_bad_failure_threshold_or_link_is_named():
         episode_outcome(record(0, True, True, "lost", 0.0))
     with pytest.raises(ValueError, match="near: must be"):
         episode_outcome(record(0, True, True, "wrong_object", 0.5), near=-1.0)
+    with pytest.raises(ValueError, match="goal_seen='yes'.*allowed"):
+        funnel_paths([record(0, "yes", True, "success", 0.0)])
     with pytest.raises(ValueError, match="links: .*'seen'"):
         Sankey((("a",), ("b",)), {(0, "seen", "b"): 1}, ("x", "y"), "t")

@@ -85,8 +85,13 @@ def test_tiny_study_resumes_after_a_kill_and_writes_its_table(tmp_path):
     assert rows["rl"]["vs_ref_SR"]["episodes"] == 4
     assert rows["rl"]["learning_SR"]["episodes"] == 4  # trained vs its untrained start
     assert "eval.success_rule=geodesic" in table["rule"]
-    for name in ("table.md", "table.csv", "sankey_rl.html", "sankey_rl.png", "forest.png"):
+    for name in ("table.md", "table.csv", "failures.md", "failures.json", "sankey_rl.html",
+                 "sankey_rl.png", "funnel_frontier.html", "funnel_frontier.png",
+                 "funnel_rl.html", "funnel_rl.png", "forest.png"):
         assert (root / name).exists(), name
+    failures = json.loads((root / "failures.json").read_text())["rows"]
+    for row in ("frontier", "rl"):  # fresh records: a funnel over every episode
+        assert sum(p["episodes"] for p in failures[row]["funnel"]) == 4, row
 
     status = [s.line() for s in study_status(settings, [tiny])]
     assert all(" done " in x for x in status), status

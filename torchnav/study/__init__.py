@@ -8,6 +8,7 @@ jobs, written with the paper's figures beside ours, and each finding judged.
 :mod:`~torchnav.study.row_results` (pooled metrics, paired differences, learning check),
 :mod:`~torchnav.study.paper_values`, :mod:`~torchnav.study.table_writer`,
 :mod:`~torchnav.study.findings`, :mod:`~torchnav.study.outcome_flows` (failure breakdown,
-Sankey), :mod:`~torchnav.study.forest_plot` and :mod:`~torchnav.study.results_doc`.
+outcome flows, funnel), :mod:`~torchnav.study.sankey` (Sankey HTML and PNG),
+:mod:`~torchnav.study.forest_plot` and :mod:`~torchnav.study.results_doc`.
 See docs/study.md.
 """

@@ -14,8 +14,9 @@ storey, which every record holds:
   mapped goal cell (``stop_distance`` 0.25 m from goal cells dilated by 0.5 m), so the
   map held the goal category where no instance of the episode's storey is reachable
   within ``0.25 + near`` m: a false detection (the issue's "stopped at a false
-  positive"), or, as ground-truth detections show, a goal behind a wall (the dilation
-  crosses it, the geodesic runs around) or on another storey. One row's records cannot
+  positive"), or, as ground-truth detections show, a real goal the stop is not
+  near by the geodesic: most likely behind a wall (the dilation crosses it, the
+  geodesic runs round) or on another storey (docs/study.md). One row's records cannot
   tell these apart; its far stops beyond those of the ground-truth row (the perception
   table's reference) are the detections' doing: :func:`new_and_gone` of the flows.
 
@@ -116,6 +117,9 @@ def funnel_available(records: list[dict]) -> bool:
 def funnel_path(record: dict, near: float = NEAR_GOAL_DISTANCE) -> tuple[str, str, str]:
     """Return the record's (seen, reached, end) nodes of the funnel."""
     seen = record["goal_seen"]
+    if seen not in (True, False, None):
+        raise ValueError(f"goal_seen={seen!r} (episode {record.get('episode_index')}); "
+                         "allowed: true, false, null (no map)")
     return ({True: SEEN[0], False: SEEN[1], None: SEEN[2]}[seen],
             REACHED[0] if record["reached"] else REACHED[1],
             _END_OF.get(episode_outcome(record, near), ENDS[3]))

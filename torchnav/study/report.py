@@ -142,7 +142,7 @@ def funnel_markdown(table: Table, rows: dict[str, RowData]) -> str:
               for n, s in sankeys.items()}
     nodes = [m for stage in FUNNEL_STAGES for m in stage
              if m != "no map" or any(s.get(m) for s in stages.values())]
-    lines = [f"#### Funnel: goal seen? -> reached? -> stopped right?: {table.title}", "",
+    lines = [f"#### Funnel (goal seen? -> reached? -> stopped right?): {table.title}", "",
              "Each stage sums to the row's episodes (every seed); `reached`: stood in the "
              "success region at some step; the flows are in `failures.json` and "
              "`funnel_<row>.html`.", "",
