@@ -4,7 +4,8 @@
 
 Points (``n``: the n-th time the point is reached; 0: never, run to the end):
 
-- ``step``: mid-episode, inside the n-th low-level env step (evaluation).
+- ``step``: mid-episode, inside the n-th (batched) low-level env step: of an evaluation,
+  or of a training's batch collection.
 - ``summary``: while writing the summaries: the n-th summary file is half written.
 - ``update``: inside an iteration: the n-th batch is collected, the PPO update not run.
 - ``save``: inside checkpointing: the n-th checkpoint's temporary file is written, not

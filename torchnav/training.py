@@ -19,7 +19,8 @@ Resuming (``resume=true``, same configuration) restores the weights, optimizer,
 schedule, RNG states and counters. The envs (and, with several workers, each worker's
 torch and numpy RNGs) are reseeded from (``seed``, iteration) before each iteration, so
 a run killed at any point and resumed repeats the uninterrupted one exactly, with one
-worker or several (``tests/test_kill_resume.py``).
+worker or several, for every network, action space, observation and reward on CPU
+(``tests/test_kill_resume.py``, ``tests/test_kill_resume_rows.py``).
 
 ``train.collector=ray`` collects with a ``RayCollector`` over ``train.workers`` Ray actors
 instead, on this machine or a cluster (:mod:`torchnav.policy.ray_collector`).
@@ -265,7 +266,13 @@ class PPOTrainer:
     def run(self) -> dict[str, float]:
         """Train to ``train.total_frames``; return the last evaluation's metrics."""
         t = self.cfg.train
+        kept = [b.clone() for b in self.ac.buffers()]
+        # Building the collector runs the policy once (TorchRL learns its outputs); in train
+        # mode that moves BatchNorm's running statistics, and a resumed run builds one more
+        # collector than the run it continues: undo that pass, so that a resume is exact.
         collector = self._collector()
+        for b, k in zip(self.ac.buffers(), kept, strict=True):
+            b.copy_(k)
         eval_env = self._eval_env()
         logger = self._logger()
         if self._rng is not None:
