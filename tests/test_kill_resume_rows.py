@@ -6,10 +6,11 @@ actions; standard, compressed and height-map observations; rewards of type 1 and
 clip 0.2 and 0.001. With the frontier action space (no study row; SemExp's CNN, the
 network of ``tests/test_kill_resume.py``, otherwise) that is every choice that changes
 the training's code path. Each runs tiny here (2 envs, 2 iterations of 2 goal steps of 2
-low-level steps, a 1-layer ViT of width 16, no compile, no evaluation, one torch thread)
-and must end, interrupted and resumed, in the uninterrupted run's final state, bitwise:
-weights, optimizer and schedule, RNG states and counters of ``checkpoint.pt`` (all but
-its wall-clock time) and the logged scalars (timings aside).
+low-level steps, one PPO epoch, a 1-layer ViT of width 16, ResNet-18 on a 60 x 60 map, no
+compile, no evaluation, one torch thread) and must end, interrupted and resumed, in the
+uninterrupted run's final state, bitwise: weights, optimizer and schedule, RNG states
+and counters of ``checkpoint.pt`` (all but its wall-clock time) and the logged scalars
+(timings aside).
 
 - Between iterations, for every row, in this process: a run stopped by an exception
   right after its first checkpoint (what a kill there leaves on disk), then resumed.
@@ -48,8 +49,11 @@ TINY = ["progress=false", "threads=1", "train.num_envs=2", "train.horizon=2",
         "train.macro_steps=2", "train.max_steps=8", "train.num_scenes=1",
         "train.eval_every=0", "train.ppo.epochs=1", "train.ppo.minibatch=2",
         "train.ppo.lr=1e-3", "train.compile=false", "train.total_frames=8",
-        "train.checkpoint_every=1", "network.vit_layers=1", "network.vit_width=16",
-        "network.vit_heads=2", "network.vit_mlp=32"]  # 2 iterations; the ViT keys for a ViT
+        "train.checkpoint_every=1"]  # 2 iterations of 4 frames
+TINY_NETWORK = {"vit": ["network.vit_layers=1", "network.vit_width=16", "network.vit_heads=2",
+                        "network.vit_mlp=32"],
+                "resnet18": ["network.pool=4"],  # a 60 x 60 map
+                "semexp": []}
 ROWS = [  # each training, and what it adds to the kinds the rows before it cover
     "policy_compressed_discrete_resnet18_type2",  # ResNet-18, discrete, compressed, type 2
     "policy_standard_discrete_vit_type2",  # ViT, standard observation
@@ -66,8 +70,7 @@ TIMING = {"env_steps_per_s", "collect_s", "update_s"}  # wall clock: not repeata
 def _overrides(row: str) -> list[str]:
     choice = ["action=frontier", "network=semexp"] if row == "frontier" else [
         f"experiment={row}"]
-    net = compose_config("train_ppo", choice).network.name
-    return [*choice, *(o for o in TINY if net == "vit" or not o.startswith("network."))]
+    return [*choice, *TINY, *TINY_NETWORK[compose_config("train_ppo", choice).network.name]]
 
 
 class Stop(Exception):
