@@ -18,16 +18,23 @@ from __future__ import annotations
 
 import argparse
 import hashlib
-import json
 import os
 import statistics
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).parent))
+from ab_trees import (  # noqa: E402
+    ROOT,
+    append_table,
+    base_tree,
+    interleaved,
+    per_round,
+    ratio_summary,
+    serve_rounds,
+)
+
 RESULTS = Path(__file__).parent / "results" / "navigation_ab.txt"
 
 
@@ -66,61 +73,19 @@ def worker(batch: int, map_size: int, warmup: int, steps: int, compile: bool,
     first = time.perf_counter() - t_start
     for _ in range(warmup - 1):
         td, _ = step(td)
-    print(json.dumps(dict(first_step_s=first, warm_s=time.perf_counter() - t_start,
-                          graphs=compiled_graphs())), flush=True)
-    for _ in sys.stdin:
+
+    def timed_round() -> dict:
+        nonlocal td
         executed, t0 = 0, time.perf_counter()
         for _ in range(steps):
             td, n = step(td)
             executed += n
         wall = time.perf_counter() - t0
         digest = hashlib.sha1(td["pose"].numpy().tobytes()).hexdigest()
-        print(json.dumps(dict(steps_per_s=executed / wall, pose=digest,
-                              graphs=compiled_graphs())), flush=True)
+        return dict(steps_per_s=executed / wall, pose=digest, graphs=compiled_graphs())
 
-
-def _start(tree: Path, args) -> subprocess.Popen:
-    env = dict(os.environ, PYTHONPATH=str(tree), OMP_NUM_THREADS=str(args.threads))
-    cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", "--batch",
-           str(args.batch), "--map-size", str(args.map_size), "--warmup", str(args.warmup),
-           "--steps", str(args.steps), "--threads", str(args.threads)]
-    if args.compile:
-        cmd.append("--compile")
-    return subprocess.Popen(cmd, cwd=tree, env=env, stdin=subprocess.PIPE,
-                            stdout=subprocess.PIPE, text=True)
-
-
-def _read(proc: subprocess.Popen) -> dict:
-    line = proc.stdout.readline()
-    if not line:
-        raise SystemExit(f"worker exited with status {proc.wait()}")
-    return json.loads(line)
-
-
-def _interleaved(trees: dict, args) -> tuple[dict, dict, bool]:
-    """Return steps/s per round and the warm-up figures of each tree, and whether their
-    poses agreed after every round."""
-    procs, warm = {}, {}
-    try:
-        for name, tree in trees.items():  # one at a time: warm-ups do not overlap
-            procs[name] = _start(tree, args)
-            warm[name] = _read(procs[name])
-        speed = {name: [] for name in trees}
-        same = True
-        for _ in range(args.rounds):
-            poses = {}
-            for name, proc in procs.items():
-                proc.stdin.write("\n")
-                proc.stdin.flush()
-                got = _read(proc)
-                speed[name].append(got["steps_per_s"])
-                poses[name], warm[name]["graphs_end"] = got["pose"], got["graphs"]
-            same &= poses["base"] == poses["this"]
-    finally:
-        for proc in procs.values():
-            proc.stdin.close()
-            proc.wait()
-    return speed, warm, same
+    serve_rounds(dict(first_step_s=first, warm_s=time.perf_counter() - t_start,
+                      graphs=compiled_graphs()), timed_round)
 
 
 def main() -> None:
@@ -140,15 +105,17 @@ def main() -> None:
                       args.threads)
     if not args.base:
         ap.error("--base is required")
-    with tempfile.TemporaryDirectory() as tmp:
-        base = Path(tmp) / "base"
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(base),
-                        args.base], check=True, capture_output=True)
-        try:
-            speed, warm, same = _interleaved({"base": base, "this": ROOT}, args)
-        finally:
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base)],
-                           check=True, capture_output=True)
+    argv = ["--batch", str(args.batch), "--map-size", str(args.map_size), "--warmup",
+            str(args.warmup), "--steps", str(args.steps), "--threads", str(args.threads)]
+    if args.compile:
+        argv.append("--compile")
+    with base_tree(args.base) as base:
+        warm, got = interleaved(Path(__file__).resolve(), {"base": base, "this": ROOT}, argv,
+                                args.rounds, args.threads)
+    speed = {name: [r["steps_per_s"] for r in rows] for name, rows in got.items()}
+    same = all(b["pose"] == t["pose"] for b, t in zip(got["base"], got["this"], strict=True))
+    for name, rows in got.items():
+        warm[name]["graphs_end"] = rows[-1]["graphs"]
     ratios = [t / b for t, b in zip(speed["this"], speed["base"], strict=True)]
     lines = [
         f"# navigation A/B against {args.base} ({time.strftime('%Y-%m-%d %H:%M')}, "
@@ -161,17 +128,12 @@ def main() -> None:
         "renderer graphs (warm, end) |", "|---|---|---|---|---|---|"]
     for name in speed:
         w = warm[name]
-        lines.append(f"| {name} | {', '.join(f'{x:.0f}' for x in speed[name])} | "
+        lines.append(f"| {name} | {per_round(speed[name])} | "
                      f"{statistics.median(speed[name]):.0f} | {w['first_step_s']:.0f} | "
                      f"{w['warm_s']:.0f} | {w['graphs']}, {w['graphs_end']} |")
-    lines.append(f"| this / base | {', '.join(f'{r:.2f}' for r in ratios)} | "
-                 f"{statistics.median(ratios):.2f} (spread {min(ratios):.2f}..{max(ratios):.2f})"
-                 " | | | |")
-    text = "\n".join(lines) + "\n"
-    RESULTS.parent.mkdir(exist_ok=True)
-    with RESULTS.open("a") as f:
-        f.write(text + "\n")
-    print(text + f"appended to {RESULTS}")
+    lines.append(f"| this / base | {per_round(ratios, 2)} | "
+                 f"{ratio_summary(speed['this'], speed['base'])} | | | |")
+    print(append_table(RESULTS, lines) + f"appended to {RESULTS}")
     if not same:
         raise SystemExit("poses differ between the trees")
 
