@@ -12,6 +12,7 @@ from torchnav.chains import NavigationOptions, policy_env, policy_spec
 from torchnav.evaluation import evaluate
 from torchnav.policy.actor_critic import ActorCritic
 from torchnav.policy.learning_curve import read_scalars
+from torchnav.policy.ppo_update import PPOUpdate
 from torchnav.recipe_config import CONF_DIR, compose_config
 from torchnav.training import PPOTrainer, episode_stats
 
@@ -156,3 +157,20 @@ def test_two_workers_train_and_log(tmp_path):
     logs = read_scalars(out / "logs")
     assert [f for f, _ in logs["low_level_steps"]] == [4, 8]  # 2 envs x horizon 2, twice
     assert logs["low_level_steps"][-1][1] > logs["low_level_steps"][0][1] > 0
+
+
+def test_two_workers_leave_the_learner_its_threads(tmp_path, monkeypatch):
+    """The update runs on this process's threads (MultiSyncCollector cuts them to
+    threads - workers unless told otherwise)."""
+    seen = []
+    call = PPOUpdate.__call__
+    monkeypatch.setattr(PPOUpdate, "__call__", lambda self, batch: seen.append(
+        torch.get_num_threads()) or call(self, batch))
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        PPOTrainer(_cfg(*TINY, "train.workers=2", "train.total_frames=4",
+                        f"out_dir={tmp_path / 'two'}")).run()
+    finally:
+        torch.set_num_threads(before)
+    assert seen == [2]

@@ -229,10 +229,13 @@ class PPOTrainer:
         if t.workers == 1:
             return Collector(functools.partial(make_env, store=self.store), self.ac.policy,
                              **common)
-        col = MultiSyncCollector(  # atomic: workers see new weights only once they are sent
+        # num_threads: this process keeps its threads for the update (the collector would
+        # cut them to threads - workers, for the whole run, though its workers wait while
+        # the learner updates); atomic: workers see new weights only once they are sent
+        return MultiSyncCollector(
             [make_env] * t.workers, self.ac.policy, num_sub_threads=1,
+            num_threads=torch.get_num_threads(),
             weight_sync_schemes={"policy": SharedMemWeightSyncScheme(atomic=True)}, **common)
-        return col
 
     def _eval_env(self):
         t = self.cfg.train
