@@ -2,9 +2,11 @@
 
     python benchmarks/navigation_ab.py --base 8185fef                  # B = 16, M = 240
     python benchmarks/navigation_ab.py --base HEAD~1 --map-size 480 --rounds 6 --compile
+    python benchmarks/navigation_ab.py --base HEAD~1 --map-size 480 --augment
 
 One worker process per tree (``PYTHONPATH`` set to it) builds the default evaluation
-chain (gt detector, Frontier, all enhancements, ``val``), takes ``--warmup`` macro steps
+chain (gt detector, Frontier, all enhancements, ``val``; ``--augment``: with the map
+augmentation, ``mapping.augment=true``), takes ``--warmup`` macro steps
 (compilation, maps filling up: the warm-up time, reported apart), then runs one timed
 round of ``--steps`` macro steps each time the parent asks, alternating between the
 trees, so load on the machine hits both alike. Both walk the same episodes from the same
@@ -44,7 +46,7 @@ def compiled_graphs() -> int:
 
 
 def worker(batch: int, map_size: int, warmup: int, steps: int, compile: bool,
-           threads: int) -> None:
+           threads: int, augment: bool) -> None:
     """Serve timed rounds on stdin/stdout: one JSON line per round asked for."""
     t_start = time.perf_counter()
     import torch
@@ -52,7 +54,7 @@ def worker(batch: int, map_size: int, warmup: int, steps: int, compile: bool,
     from torchnav.chains import NavigationOptions, goal_policy, navigation_env
     torch.set_num_threads(threads)
     env = navigation_env(NavigationOptions("val", num_envs=batch, map_size=map_size,
-                                           compile=compile))
+                                           compile=compile, augment=augment))
     policy = goal_policy("frontier", map_size)
     td = env.reset()
 
@@ -84,8 +86,7 @@ def _start(tree: Path, args) -> subprocess.Popen:
     cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", "--batch",
            str(args.batch), "--map-size", str(args.map_size), "--warmup", str(args.warmup),
            "--steps", str(args.steps), "--threads", str(args.threads)]
-    if args.compile:
-        cmd.append("--compile")
+    cmd += ["--compile"] * args.compile + ["--augment"] * args.augment
     return subprocess.Popen(cmd, cwd=tree, env=env, stdin=subprocess.PIPE,
                             stdout=subprocess.PIPE, text=True)
 
@@ -133,11 +134,12 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--compile", action="store_true", help="torch.compile the renderer")
+    ap.add_argument("--augment", action="store_true", help="switch on the map augmentation")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
         return worker(args.batch, args.map_size, args.warmup, args.steps, args.compile,
-                      args.threads)
+                      args.threads, args.augment)
     if not args.base:
         ap.error("--base is required")
     with tempfile.TemporaryDirectory() as tmp:
@@ -154,7 +156,8 @@ def main() -> None:
         f"# navigation A/B against {args.base} ({time.strftime('%Y-%m-%d %H:%M')}, "
         f"{os.uname().machine}, {args.threads} thread(s) each, renderer "
         f"{'compiled' if args.compile else 'eager'}, gt detector, Frontier, all "
-        f"enhancements, val; B = {args.batch}, M = {args.map_size}; {args.warmup} warm-up "
+        f"enhancements{', map augmentation' if args.augment else ''}, val; B = {args.batch}, "
+        f"M = {args.map_size}; {args.warmup} warm-up "
         f"macro steps, {args.rounds} interleaved rounds of {args.steps}; poses identical: "
         f"{same})", "",
         "| tree | warm low-level steps/s per round | median | first step (s) | warm (s) | "

@@ -37,7 +37,6 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 
 import torch
-import torch.nn.functional as F
 
 
 @dataclass(frozen=True)
@@ -111,35 +110,121 @@ def stair_points(height: torch.Tensor, distance: torch.Tensor, band_bottom: floa
     return near & (up | (height <= -aug.stair_step)), near & (height.abs() < aug.stair_step)
 
 
+def _box_of(mask: torch.Tensor, margin: int) -> tuple[int, int, list, list] | None:
+    """Return (height, width, row starts, column starts) of one crop size that holds
+    every env's nonzero cells of ``mask`` (B, H, W) grown by ``margin``, clamped to the
+    window; None where no cell is set. Off the CPU the crop is the whole window: its
+    size would be a host read per call."""
+    b, h, w = mask.shape
+    if mask.device.type != "cpu":
+        return h, w, [0] * b, [0] * b
+    u8 = mask.view(torch.uint8)  # a bool's any() along a dim is 30-80x slower
+    ends = []
+    for lines, n in ((u8.amax(2), h), (u8.amax(1), w)):
+        first = (lines.argmax(1) - margin).clamp_min(0)
+        last = (n - 1 - lines.flip(1).argmax(1) + margin).clamp_max(n - 1)
+        ends.append((first, last))
+    occupied = u8.view(b, -1).amax(1) > 0
+    if not bool(occupied.any()):
+        return None
+    (r0, r1), (c0, c1) = ends
+    hc = int(torch.where(occupied, r1 - r0 + 1, 0).amax())
+    wc = int(torch.where(occupied, c1 - c0 + 1, 0).amax())
+    return hc, wc, r0.clamp_max(h - hc).tolist(), c0.clamp_max(w - wc).tolist()
+
+
+def _crop(x: torch.Tensor, box: tuple[int, int, list, list]) -> torch.Tensor:
+    """Return the (B, hc, wc) crops of ``x`` (B, H, W) at ``box`` (one slice copy per env:
+    an indexed gather costs 100x more on CPU)."""
+    hc, wc, r0, c0 = box
+    if (hc, wc) == x.shape[1:]:
+        return x
+    return torch.stack([x[e, r:r + hc, c:c + wc] for e, r, c in zip(range(len(r0)), r0, c0,
+                                                                    strict=True)])
+
+
+def _uncrop(crops: torch.Tensor, box: tuple[int, int, list, list], shape: torch.Size
+            ) -> torch.Tensor:
+    """Return a zero (B, H, W) tensor of ``shape`` with ``crops`` written back at ``box``."""
+    hc, wc, r0, c0 = box
+    if (hc, wc) == shape[1:]:
+        return crops
+    out = crops.new_zeros(shape)
+    for e, (r, c) in enumerate(zip(r0, c0, strict=True)):
+        out[e, r:r + hc, c:c + wc] = crops[e]
+    return out
+
+
+def _pool(x: torch.Tensor, radius: int, op) -> torch.Tensor:
+    """Return ``op`` (e.g. ``torch.maximum``) of ``x`` (..., H, W) over each cell's
+    (2 radius + 1)-square of cells inside the tensor: ``max_pool2d(x, 2 r + 1, 1, r)``
+    for the maximum, as rows then columns of shifted slices (10x faster on CPU)."""
+    for dim in (-2, -1):
+        n = x.shape[dim]
+        r = min(radius, n - 1)
+        if r == 0:
+            continue
+        # runs[j]: op over the j + 1 cells from each one on (no clone of x: 1/3 faster)
+        runs, out = [x], torch.empty_like(x)
+        for j in range(1, min(2 * r, n - 1) + 1):
+            last = out.narrow(dim, r, n - j) if j == 2 * r else None
+            runs.append(op(runs[-1].narrow(dim, 0, n - j), x.narrow(dim, j, n - j), out=last))
+        for i in [*range(r), *range(max(r, n - r), n)] if 2 * r < n else range(n):
+            start = max(0, i - r)  # the clipped windows at the ends
+            out.narrow(dim, i, 1).copy_(runs[min(i + r, n - 1) - start].narrow(dim, start, 1))
+        x = out
+    return x
+
+
 def remove_small_blobs(mask: torch.Tensor, min_cells: int) -> torch.Tensor:
     """Return ``mask`` (B, H, W) bool without 8-connected components of < ``min_cells``.
 
     Each cell starts with its own label and takes its neighbourhood's maximum
     ``min_cells - 2`` times: a component of n < min_cells cells (diameter <= n - 1) then
     carries one label. A label region whose cells all see only their own label among
-    their neighbours is a whole component, and its size is its cell count.
+    their neighbours is a whole component, and its size is its cell count. Components
+    on the window's border are kept. The labels run over a crop of the occupied cells
+    (outside it every cell is empty, as max-pooling's padding is).
     """
     b, h, w = mask.shape
-    x = mask[:, None].float()
-    lab = torch.arange(1, h * w + 1, device=mask.device, dtype=torch.float32).view(1, 1, h, w) * x
+    box = _box_of(mask, 0)
+    if box is None:
+        return mask.clone()
+    hc, wc, r0, c0 = box
+    x = _crop(mask, box).contiguous()
+    # labels: each set cell's rank among its env's set cells (int16 where they fit: 5x
+    # faster than int32 here); n is above every label
+    ranks = x.view(b, -1).cumsum(1, dtype=torch.int32).view(b, hc, wc)
+    n = int(ranks[:, -1, -1].amax()) + 1
+    xi = x.to(torch.int16 if n < 2 ** 15 else torch.int32)
+    lab = ranks.to(xi.dtype) * xi
     for _ in range(min_cells - 2):
-        lab = F.max_pool2d(lab, 3, 1, 1) * x
-    hi = F.max_pool2d(lab, 3, 1, 1)
-    lo = -F.max_pool2d(-torch.where(x > 0, lab, float(h * w + 1)), 3, 1, 1)
-    border = torch.ones(h, w, dtype=torch.bool, device=mask.device)
-    border[1:-1, 1:-1] = False
-    unstable = (x > 0) & ((hi != lab) | (lo != lab) | border)
-    idx = lab.long().view(b, -1)
-    n = h * w + 1
-    size = torch.zeros(b, n, device=mask.device).scatter_add_(1, idx, x.view(b, -1))
-    bad = torch.zeros(b, n, device=mask.device).scatter_reduce_(
-        1, idx, unstable.view(b, -1).float(), "amax")
-    small = (size < min_cells) & (bad == 0)
-    return mask & ~small.gather(1, idx).view(b, h, w)
+        lab = _pool(lab, 1, torch.maximum) * xi
+    hi = _pool(lab, 1, torch.maximum)
+    lo = _pool(lab + (1 - xi) * n, 1, torch.minimum)
+    cells = x.view(-1).nonzero()[:, 0]  # the set cells: few, the rest is sparse work
+    env, at = cells // (hc * wc), cells % (hc * wc)
+    row = at // wc + torch.tensor(r0, device=mask.device)[env]
+    col = at % wc + torch.tensor(c0, device=mask.device)[env]
+    own = lab.view(-1)[cells]
+    unstable = ((hi.view(-1)[cells] != own) | (lo.view(-1)[cells] != own)
+                | (row == 0) | (row == h - 1) | (col == 0) | (col == w - 1))
+    _, region, size = torch.unique(own + env * n, return_inverse=True, return_counts=True)
+    bad = torch.zeros_like(size, dtype=torch.bool)
+    bad[region[unstable]] = True
+    kept = x.clone()
+    kept.view(-1)[cells[(size < min_cells)[region] & ~bad[region]]] = False
+    return _uncrop(kept, box, mask.shape)
 
 
 def close_holes(mask: torch.Tensor, kernel: int) -> torch.Tensor:
-    """Return the morphological closing (dilate, then erode) of ``mask`` (B, H, W)."""
-    x = mask[:, None].float()
-    grown = F.max_pool2d(x, kernel, 1, kernel // 2)
-    return (-F.max_pool2d(-grown, kernel, 1, kernel // 2))[:, 0] > 0
+    """Return the morphological closing (dilate, then erode) of ``mask`` (B, H, W); cells
+    outside the window count as neither set nor empty (max-pooling's padding). It runs
+    on a crop of the set cells grown by ``2 (kernel // 2)``: a cell outside stays empty."""
+    r = kernel // 2
+    box = _box_of(mask, 2 * r)
+    if box is None:
+        return mask.clone()
+    x = _crop(mask, box)
+    grown = _pool(x, r, torch.logical_or)
+    return _uncrop(_pool(grown, r, torch.logical_and), box, mask.shape)
