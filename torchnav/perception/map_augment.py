@@ -117,14 +117,14 @@ def _box_of(mask: torch.Tensor, margin: int) -> tuple[int, int, list, list] | No
     size would be a host read per call."""
     b, h, w = mask.shape
     if mask.device.type != "cpu":
-        return h, w, [0] * b, [0] * b
+        return _whole_window(mask)
     u8 = mask.view(torch.uint8)  # a bool's any() along a dim is 30-80x slower
-    ends = []
-    for lines, n in ((u8.amax(2), h), (u8.amax(1), w)):
+    ends, rows = [], u8.amax(2)
+    for lines, n in ((rows, h), (u8.amax(1), w)):
         first = (lines.argmax(1) - margin).clamp_min(0)
         last = (n - 1 - lines.flip(1).argmax(1) + margin).clamp_max(n - 1)
         ends.append((first, last))
-    occupied = u8.view(b, -1).amax(1) > 0
+    occupied = rows.amax(1) > 0
     if not bool(occupied.any()):
         return None
     (r0, r1), (c0, c1) = ends
@@ -133,14 +133,20 @@ def _box_of(mask: torch.Tensor, margin: int) -> tuple[int, int, list, list] | No
     return hc, wc, r0.clamp_max(h - hc).tolist(), c0.clamp_max(w - wc).tolist()
 
 
+def _whole_window(mask: torch.Tensor) -> tuple[int, int, list, list]:
+    """Return the crop box of ``mask`` (B, H, W) that is the whole window."""
+    b, h, w = mask.shape
+    return h, w, [0] * b, [0] * b
+
+
 def _crop(x: torch.Tensor, box: tuple[int, int, list, list]) -> torch.Tensor:
     """Return the (B, hc, wc) crops of ``x`` (B, H, W) at ``box`` (one slice copy per env:
     an indexed gather costs 100x more on CPU)."""
     hc, wc, r0, c0 = box
     if (hc, wc) == x.shape[1:]:
         return x
-    return torch.stack([x[e, r:r + hc, c:c + wc] for e, r, c in zip(range(len(r0)), r0, c0,
-                                                                    strict=True)])
+    starts = enumerate(zip(r0, c0, strict=True))
+    return torch.stack([x[e, r:r + hc, c:c + wc] for e, (r, c) in starts])
 
 
 def _uncrop(crops: torch.Tensor, box: tuple[int, int, list, list], shape: torch.Size
@@ -223,7 +229,7 @@ def close_holes(mask: torch.Tensor, kernel: int) -> torch.Tensor:
     on a crop of the set cells grown by ``2 (kernel // 2)``: a cell outside stays empty."""
     r = kernel // 2
     box = _box_of(mask, 2 * r)
-    if box is None:
+    if box is None or r == 0:
         return mask.clone()
     x = _crop(mask, box)
     grown = _pool(x, r, torch.logical_or)
