@@ -198,18 +198,21 @@ def remove_small_blobs(mask: torch.Tensor, min_cells: int) -> torch.Tensor:
         return mask.clone()
     hc, wc, r0, c0 = box
     x = _crop(mask, box).contiguous()
+    cells = x.view(-1).nonzero()[:, 0]  # the set cells: few, the rest is sparse work
+    env, at = cells // (hc * wc), cells % (hc * wc)
     # labels: each set cell's rank among its env's set cells (int16 where they fit: 5x
     # faster than int32 here); n is above every label
-    ranks = x.view(b, -1).cumsum(1, dtype=torch.int32).view(b, hc, wc)
-    n = int(ranks[:, -1, -1].amax()) + 1
+    count = torch.bincount(env, minlength=b)
+    n = int(count.amax()) + 1
     xi = x.to(torch.int16 if n < 2 ** 15 else torch.int32)
-    lab = ranks.to(xi.dtype) * xi
+    lab = torch.zeros_like(xi)
+    first = count.cumsum(0) - count
+    lab.view(-1)[cells] = (torch.arange(1, len(cells) + 1, device=mask.device)
+                           - first[env]).to(xi.dtype)
     for _ in range(min_cells - 2):
         lab = _pool(lab, 1, torch.maximum) * xi
     hi = _pool(lab, 1, torch.maximum)
     lo = _pool(lab + (1 - xi) * n, 1, torch.minimum)
-    cells = x.view(-1).nonzero()[:, 0]  # the set cells: few, the rest is sparse work
-    env, at = cells // (hc * wc), cells % (hc * wc)
     row = at // wc + torch.tensor(r0, device=mask.device)[env]
     col = at % wc + torch.tensor(c0, device=mask.device)[env]
     own = lab.view(-1)[cells]
