@@ -208,12 +208,13 @@ def test_close_holes_equals_the_full_window_reference(seed):
             assert torch.equal(close_holes(m, k), _close_reference(m, k)), (m.shape, k)
 
 
-def test_whole_window_path_equals_the_reference(monkeypatch):
-    """Off the CPU the filters run on the whole window (no host read of a crop size)."""
+def test_whole_window_paths_equal_the_reference(monkeypatch):
+    """Off the CPU the filters run on the whole window (no host read)."""
     monkeypatch.setattr(map_augment, "_box_of", lambda m, margin: map_augment._whole_window(m))
-    for m in _random_masks(4, 20):
-        for k in (2, 6):
-            assert torch.equal(remove_small_blobs(m, k), _blobs_reference(m, k))
+    for m in [*_random_masks(4, 20), _bordered()]:
+        for k in range(1, 8):
+            assert torch.equal(map_augment._without_small_blobs_dense(m, k),
+                               _blobs_reference(m, k))
         for k in (3, 5):
             assert torch.equal(close_holes(m, k), _close_reference(m, k))
 

@@ -182,6 +182,36 @@ def _pool(x: torch.Tensor, radius: int, op) -> torch.Tensor:
     return x
 
 
+def _settled(lab: torch.Tensor, xi: torch.Tensor, min_cells: int, n: int
+             ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Return the labels ``lab`` of the set cells ``xi`` (0/1) after ``min_cells - 2``
+    neighbourhood maxima, and their neighbourhood's max and min over set cells (``n``:
+    above every label)."""
+    for _ in range(min_cells - 2):
+        lab = _pool(lab, 1, torch.maximum) * xi
+    return lab, _pool(lab, 1, torch.maximum), _pool(lab + (1 - xi) * n, 1, torch.minimum)
+
+
+def _without_small_blobs_dense(mask: torch.Tensor, min_cells: int) -> torch.Tensor:
+    """:func:`remove_small_blobs` over the whole window with dense counts: no host read,
+    for off the CPU."""
+    b, h, w = mask.shape
+    n = h * w + 1
+    xi = mask.to(torch.int32)
+    lab = torch.arange(1, n, device=mask.device, dtype=torch.int32).view(1, h, w) * xi
+    lab, hi, lo = _settled(lab, xi, min_cells, n)
+    border = torch.ones(h, w, dtype=torch.bool, device=mask.device)
+    border[1:-1, 1:-1] = False
+    unstable = mask & ((hi != lab) | (lo != lab) | border)
+    idx = lab.long().view(b, -1)
+    size = torch.zeros(b, n, dtype=torch.int32, device=mask.device).scatter_add_(
+        1, idx, xi.view(b, -1))
+    bad = torch.zeros(b, n, dtype=torch.int32, device=mask.device).scatter_add_(
+        1, idx, unstable.view(b, -1).to(torch.int32))
+    small = (size < min_cells) & (bad == 0)
+    return mask & ~small.gather(1, idx).view(b, h, w)
+
+
 def remove_small_blobs(mask: torch.Tensor, min_cells: int) -> torch.Tensor:
     """Return ``mask`` (B, H, W) bool without 8-connected components of < ``min_cells``.
 
@@ -189,9 +219,12 @@ def remove_small_blobs(mask: torch.Tensor, min_cells: int) -> torch.Tensor:
     ``min_cells - 2`` times: a component of n < min_cells cells (diameter <= n - 1) then
     carries one label. A label region whose cells all see only their own label among
     their neighbours is a whole component, and its size is its cell count. Components
-    on the window's border are kept. The labels run over a crop of the occupied cells
-    (outside it every cell is empty, as max-pooling's padding is).
+    on the window's border are kept. On the CPU the labels run over a crop of the
+    occupied cells (outside it every cell is empty, as max-pooling's padding is) and
+    only the set cells are counted.
     """
+    if mask.device.type != "cpu":
+        return _without_small_blobs_dense(mask, min_cells)
     b, h, w = mask.shape
     box = _box_of(mask, 0)
     if box is None:
@@ -209,10 +242,7 @@ def remove_small_blobs(mask: torch.Tensor, min_cells: int) -> torch.Tensor:
     first = count.cumsum(0) - count
     lab.view(-1)[cells] = (torch.arange(1, len(cells) + 1, device=mask.device)
                            - first[env]).to(xi.dtype)
-    for _ in range(min_cells - 2):
-        lab = _pool(lab, 1, torch.maximum) * xi
-    hi = _pool(lab, 1, torch.maximum)
-    lo = _pool(lab + (1 - xi) * n, 1, torch.minimum)
+    lab, hi, lo = _settled(lab, xi, min_cells, n)
     row = at // wc + torch.tensor(r0, device=mask.device)[env]
     col = at % wc + torch.tensor(c0, device=mask.device)[env]
     own = lab.view(-1)[cells]
