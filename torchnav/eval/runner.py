@@ -139,8 +139,10 @@ def iter_episodes(env, policy: Callable[[TensorDictBase], TensorDictBase],
     >>> from torchnav.nav.oracle import GeodesicOracle
     >>> env = ObjectNavEnv("val_mini", num_envs=3)
     >>> recs = list(iter_episodes(env, GeodesicOracle(env), num_episodes=2, progress=False))
-    >>> sorted(r.episode_index for r in recs), env.steps[2].item()  # env 2 idled
-    ([0, 1], 0)
+    >>> sorted(r.episode_index for r in recs) == sorted(env.source.order[:2])  # handed out
+    True
+    >>> env.steps[2].item()  # env 2 idled
+    0
     """
     base = objectnav_env(env)
     if not base.source.sample:
