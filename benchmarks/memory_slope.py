@@ -13,8 +13,8 @@ thread reads the process's resident set size (``/proc/self/status``) every
 done). ``--eval`` runs (or resumes) the evaluation those ``recipes/evaluate.py``
 overrides name instead, full length, into their ``out_dir``: a study row's job measured
 as it runs, so the reading costs no extra evaluation; with ``--samples FILE`` its samples
-are also appended to FILE as they are taken, and ``--report FILE`` reports the slope of
-such a file (a run stopped before its end, or resumed: the samples of every part). The
+are also appended to FILE as they are taken, and ``--report FILE...`` reports the slope of
+each such file (a run stopped before its end, or resumed: the samples of every part). The
 slope is a least-squares line through the samples after the warm-up (the first
 ``--warmup`` share of the run): MB per 100 episodes and MB per 10 iterations. Flat (near
 0) is the aim; the table also gives the RSS at the end of warm-up and at the end.
@@ -124,17 +124,20 @@ def main() -> None:
     ap.add_argument("--eval", default="", help="evaluate.py overrides of the evaluation "
                     "to measure instead (with out_dir=; --episodes, --envs, --max-steps unused)")
     ap.add_argument("--samples", type=Path, help="append the evaluation's samples here")
-    ap.add_argument("--report", type=Path, help="report the slope of a --samples file")
+    ap.add_argument("--report", type=Path, nargs="+", help="report the slope of --samples files")
     args = ap.parse_args()
     torch.set_num_threads(1)
     if args.report:
-        samples = logged_samples(args.report)
-        ev = slope(samples, max(x for x, _ in samples), args.warmup)
-        row = [f"evaluation ({args.report.name})", f"episodes {samples[0][0]}..{samples[-1][0]}",
-               f"{100 * ev['per']:+.1f} MB / 100 episodes", f"{ev['start']:.0f}",
-               f"{ev['end']:.0f}", f"{ev['peak']:.0f}", ev["samples"]]
-        title = f"RSS slope after a {args.warmup:.0%} warm-up, {args.report}, {machine()}, CPU"
-        print(write_report(RESULTS, title, HEADER, [row]))
+        rows = []
+        for path in args.report:
+            samples = logged_samples(path)  # the warm-up: a share of this file's episodes
+            done = [(x - samples[0][0], y) for x, y in samples]
+            ev = slope(done, done[-1][0], args.warmup)
+            rows.append([f"evaluation ({path.name})", f"episodes {samples[0][0]}..{samples[-1][0]}",
+                         f"{100 * ev['per']:+.1f} MB / 100 episodes", f"{ev['start']:.0f}",
+                         f"{ev['end']:.0f}", f"{ev['peak']:.0f}", ev["samples"]])
+        title = f"RSS slope after a {args.warmup:.0%} warm-up, --samples files, {machine()}, CPU"
+        print(write_report(RESULTS, title, HEADER, rows))
         return
     overrides = args.eval.split() or [
         "eval=val", f"eval.num_episodes={args.episodes}", f"eval.num_envs={args.envs}",
