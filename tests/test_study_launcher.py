@@ -85,6 +85,8 @@ def test_tiny_study_resumes_after_a_kill_and_writes_its_table(tmp_path):
     assert rows["rl"]["vs_ref_SR"]["episodes"] == 4
     assert rows["rl"]["learning_SR"]["episodes"] == 4  # trained vs its untrained start
     assert "eval.success_rule=geodesic" in table["rule"]
+    assert "](results_forest.png)" in (root.parent / "results.md").read_text()
+    assert (root.parent / "results_forest.png").exists()  # the picture beside its page
     for name in ("table.md", "table.csv", "failures.md", "failures.json", "sankey_rl.html",
                  "sankey_rl.png", "funnel_frontier.html", "funnel_frontier.png",
                  "funnel_rl.html", "funnel_rl.png", "forest.png"):
