@@ -85,6 +85,12 @@ def slope(samples: list[tuple[int, float]], total: int, warmup: float) -> dict:
             "peak": max(b for _, b in samples)}
 
 
+def table_row(run: str, size: str, fit: dict, per: int, unit: str) -> list:
+    """Return the results row of a :func:`slope` fit: its slope in MB per ``per`` ``unit``."""
+    return [run, size, f"{per * fit['per']:+.1f} MB / {per} {unit}", f"{fit['start']:.0f}",
+            f"{fit['end']:.0f}", f"{fit['peak']:.0f}", fit["samples"]]
+
+
 def logged_samples(path: Path) -> list[tuple[int, float]]:
     """Return the (progress, RSS MB) samples of a ``--samples`` file."""
     rows = [line.split(",") for line in path.read_text().splitlines() if line.strip()]
@@ -133,9 +139,9 @@ def main() -> None:
             samples = logged_samples(path)  # the warm-up: a share of this file's episodes
             done = [(x - samples[0][0], y) for x, y in samples]
             ev = slope(done, done[-1][0], args.warmup)
-            rows.append([f"evaluation ({path.name})", f"episodes {samples[0][0]}..{samples[-1][0]}",
-                         f"{100 * ev['per']:+.1f} MB / 100 episodes", f"{ev['start']:.0f}",
-                         f"{ev['end']:.0f}", f"{ev['peak']:.0f}", ev["samples"]])
+            rows.append(table_row(f"evaluation ({path.name})",
+                                  f"episodes {samples[0][0]}..{samples[-1][0]}", ev, 100,
+                                  "episodes"))
         title = f"RSS slope after a {args.warmup:.0%} warm-up, --samples files, {machine()}, CPU"
         print(write_report(RESULTS, title, HEADER, rows))
         return
@@ -148,13 +154,11 @@ def main() -> None:
     ev = slope(evaluation(overrides, args.every, args.samples), episodes, args.warmup)
     size = (" ".join(o for o in overrides if not o.startswith(("out_dir", "progress")))
             if args.eval else f"{args.episodes} episodes, B={args.envs}, <= {args.max_steps} steps")
-    rows = [[f"evaluation ({cfg.eval.split})", size, f"{100 * ev['per']:+.1f} MB / 100 episodes",
-             f"{ev['start']:.0f}", f"{ev['end']:.0f}", f"{ev['peak']:.0f}", ev["samples"]]]
+    rows = [table_row(f"evaluation ({cfg.eval.split})", size, ev, 100, "episodes")]
     if args.iterations:
         tr = slope(training(args.iterations, args.every), args.iterations, args.warmup)
-        rows.append(["training (semexp, 2 envs)", f"{args.iterations} iterations",
-                     f"{10 * tr['per']:+.1f} MB / 10 iterations", f"{tr['start']:.0f}",
-                     f"{tr['end']:.0f}", f"{tr['peak']:.0f}", tr["samples"]])
+        rows.append(table_row("training (semexp, 2 envs)", f"{args.iterations} iterations",
+                              tr, 10, "iterations"))
     title = (f"RSS slope after a {args.warmup:.0%} warm-up, one process, {machine()}, CPU")
     print(write_report(RESULTS, title, HEADER, rows))
 

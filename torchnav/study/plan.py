@@ -183,5 +183,7 @@ def study_jobs(settings: StudySettings, tables: list[Table]) -> list[Job]:
                                      f"policy.checkpoint={ckpt}", f"seed={seed}",
                                      *settings.eval_overrides, *common, f"out_dir={out}"),
                         out, 2, table.name, row.name))
-    unique = {j.out_dir: j for j in reversed(evals)}  # the first of each shared run
-    return [*trains.values(), *sorted(unique.values(), key=lambda j: (j.phase, evals.index(j)))]
+    unique: dict[Path, Job] = {}
+    for job in evals:
+        unique.setdefault(job.out_dir, job)  # the first row of each shared run runs it
+    return [*trains.values(), *sorted(unique.values(), key=lambda j: j.phase)]

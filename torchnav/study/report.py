@@ -40,7 +40,7 @@ from torchnav.study.plan import (
 from torchnav.study.row_results import RowData, load_row
 from torchnav.study.sankey import sankey_html, sankey_png
 from torchnav.study.status import row_status, split_size
-from torchnav.study.table_writer import table_rows, write_table
+from torchnav.study.table_writer import markdown_grid, table_rows, write_table
 from torchnav.study.tables import Table
 
 
@@ -122,15 +122,14 @@ def breakdown_markdown(table: Table, rows: dict[str, RowData]) -> str:
              "detection, a goal behind a wall or on another storey). Far vs ref: episodes "
              "(first seed) this row stopped far and its reference did not / the reverse; "
              "against a ground-truth reference, the first are the detections' doing. See "
-             "docs/study.md.", "",
-             "| row | " + " | ".join(modes) + " | far vs ref |",
-             "|" + "---|" * (len(modes) + 2)]
+             "docs/study.md.", ""]
+    body = []
     for n, c in counts.items():
         total = sum(c.values())
         f = far.get(n)
         vs = f"+{f['new']} / -{f['gone']} of {f['episodes']}" if f else "-"
-        lines.append(f"| {table.rows[n].label} | "
-                     + " | ".join(_share(c.get(m, 0), total) for m in modes) + f" | {vs} |")
+        body.append([table.rows[n].label, *(_share(c.get(m, 0), total) for m in modes), vs])
+    lines += markdown_grid(["row", *modes, "far vs ref"], body)
     return "\n".join(lines)
 
 
@@ -146,17 +145,15 @@ def funnel_markdown(table: Table, rows: dict[str, RowData]) -> str:
     lines = [f"#### Funnel (goal seen? -> reached? -> stopped right?): {table.title}", "",
              "Each stage sums to the row's episodes (every seed); `reached`: stood in the "
              "success region at some step; the flows are in `failures.json` and "
-             "`funnel_<row>.html`.", "",
-             "| row | episodes | " + " | ".join(nodes) + " |",
-             "|" + "---|" * (len(nodes) + 2)]
+             "`funnel_<row>.html`.", ""]
+    body = []
     for n, d in rows.items():
         s = stages.get(n)
         total = len(d.records)
-        if s is None:
-            lines.append(f"| {table.rows[n].label} | {total} | n/a: {FUNNEL_NOTE} |")
-        else:
-            lines.append(f"| {table.rows[n].label} | {total} | "
-                         + " | ".join(_share(s.get(m, 0), total) for m in nodes) + " |")
+        body.append([table.rows[n].label, str(total),
+                     *([f"n/a: {FUNNEL_NOTE}"] if s is None else
+                       (_share(s.get(m, 0), total) for m in nodes))])
+    lines += markdown_grid(["row", "episodes", *nodes], body)
     return "\n".join(lines)
 
 

@@ -75,6 +75,16 @@ def _diff(d: dict | None) -> str:
     return f"{100 * d['mean']:+.1f} ±{100 * d['ci']:.1f}{house} (p {d['p']})"
 
 
+def markdown_grid(head: list[str], body: list[list[str]]) -> list[str]:
+    """Return the lines of a markdown table: its head, the rule, one line per body row.
+
+    >>> markdown_grid(["row", "SR"], [["a", "0.5"]])
+    ['| row | SR |', '|---|---|', '| a | 0.5 |']
+    """
+    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head),
+            *("| " + " | ".join(cells) + " |" for cells in body)]
+
+
 def table_markdown(table: Table, rows: list[dict], rule: str) -> str:
     """Return the markdown of a table's rows (from :func:`table_rows`)."""
     head = ["row", "state", "episodes", *COLUMNS, "ΔSR vs ref", "ΔSPL vs ref", "learned ΔSR"]
@@ -82,8 +92,8 @@ def table_markdown(table: Table, rows: list[dict], rule: str) -> str:
              f"{rule}. Cells: ours ±95 % half-width over episodes/resampling houses "
              "[the paper's figure, on Gibson: not this benchmark]; SR, SPL, D-SR, D-SPL in "
              "%, DTS, D-DTS in m. Δ: paired difference over shared episodes, sign-test p; "
-             f"learned ΔSR: trained minus its untrained start. Reference: `{table.reference}`.", "",
-             "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+             f"learned ΔSR: trained minus its untrained start. Reference: `{table.reference}`.", ""]
+    body = []
     for r in rows:
         cells = [r["label"], r["state"], str(r.get("episodes", 0))]
         for c in COLUMNS:
@@ -96,7 +106,8 @@ def table_markdown(table: Table, rows: list[dict], rule: str) -> str:
                                     else ""))
         cells += [_diff(r.get("vs_ref_SR")), _diff(r.get("vs_ref_SPL")),
                   _diff(r.get("learning_SR"))]
-        lines.append("| " + " | ".join(cells) + " |")
+        body.append(cells)
+    lines += markdown_grid(head, body)
     return "\n".join(lines)
 
 
