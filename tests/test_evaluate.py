@@ -125,3 +125,20 @@ def test_evaluation_and_training_seed_the_numpy_and_python_rngs(tmp_path, store)
 
     for run in (evaluation, training):  # what ran before does not leak into the run
         assert after(1, run) == after(2, run)
+
+
+def test_a_resume_whose_input_file_changed_at_the_same_path_is_refused(tmp_path, store):
+    from torchnav.sim.episodes import load_split, write_split
+
+    eps = list(load_split("val_mini").episodes[:2])
+    split = tmp_path / "mine.json.gz"
+    write_split(split, "mine", eps[:1], {e.scene_id: "" for e in eps})
+    run = _cfg(tmp_path / "run", f"eval.split={split}")
+    evaluate(run, store)
+    stored = json.loads((tmp_path / "run" / "config.json").read_text())
+    assert set(stored["input_files"]) == {"eval.split"}
+    evaluate(run, store)  # the same file: resumes (nothing left to run)
+    write_split(split, "mine", eps[1:], {e.scene_id: "" for e in eps})  # same path, new file
+    with pytest.raises(ValueError, match="input_files.eval.split"):
+        evaluate(run, store)
+    assert len((tmp_path / "run" / "episodes.jsonl").read_text().splitlines()) == 1

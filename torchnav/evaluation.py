@@ -41,6 +41,7 @@ from torchnav.chains import (
     torch_device,
 )
 from torchnav.env_layers import transforms_of
+from torchnav.eval.input_files import input_file_digests
 from torchnav.eval.metrics import spl_extra
 from torchnav.eval.results_store import ResultsStore
 from torchnav.eval.runner import iter_episodes, objectnav_env
@@ -130,6 +131,9 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> EvaluationResu
         run_cfg.pop(k)
     run_cfg["eval"].pop("num_episodes")  # a run may be extended
     run_cfg["benchmark_version"] = GENERATOR_VERSION
+    digests = input_file_digests(run_cfg)
+    if digests:  # a path may later hold another file: resume only with the same one
+        run_cfg["input_files"] = digests
     device = torch_device(cfg.device)
     device_entry(run_cfg, device)
     options = navigation_options(cfg, e.split, e.num_envs, e.macro_steps, e.max_steps,
