@@ -12,9 +12,11 @@ Frames come from random walks of :class:`~torchnav.sim.env.ObjectNavEnv` in the
 field: ``tn2-s000001-f1-B`` is train house 1 in domain B). Held-out frames come from
 the ``val`` houses (other seeds) in ``--val-domain`` (A, the benchmark's look). Rendered
 frames are cached under ``--cache``. The checkpoint is written atomically every
-``--ckpt-every`` steps with the optimiser state, and a rerun with the same ``--out``
-resumes from it. The final checkpoint's manifest holds the val mIoU; the per-category
-table is printed and, with ``--table``, appended to a text file.
+``--ckpt-every`` steps with the optimiser state to ``<out>.progress``, and a rerun with
+the same ``--out`` resumes from it; ``--out`` itself is written once training and the
+val evaluation end, so a run that uses it never reads a half-trained net (a rerun with
+more ``--steps`` continues from it). The final checkpoint's manifest holds the val
+mIoU; the per-category table is printed and, with ``--table``, appended to a text file.
 
     python recipes/train_detector.py --domain B --out outputs/detector_B.pt --steps 300
     python recipes/train_detector.py --architecture maskrcnn_resnet50_fpn \
@@ -182,12 +184,16 @@ def train(args: argparse.Namespace) -> None:
     out.parent.mkdir(parents=True, exist_ok=True)
     manifest = make_manifest(args.architecture, (args.height, args.width), args.domain,
                              categories=FINETUNED_LABELS if maskrcnn else LABELS)
-    start = 0
-    if out.exists():
-        ckpt = torch.load(out, weights_only=True)
-        net.load_state_dict(ckpt["model"])
+    progress = out.with_name(out.name + ".progress")  # out itself exists once trained
+    start, resume = 0, progress if progress.exists() else out if out.exists() else None
+    if resume is not None:
+        ckpt = torch.load(resume, weights_only=True)
         start = ckpt["step"]
-        print(f"resumed {out} at step {start}")
+        if resume == out and start >= args.steps:
+            print(f"{out} is trained to step {start} >= --steps {args.steps}: nothing to do")
+            return
+        net.load_state_dict(ckpt["model"])
+        print(f"resumed {resume} at step {start}")
     elif args.init:
         load_matching(net, args.init)
     opt = torch.optim.AdamW([p for p in net.parameters() if p.requires_grad], lr=args.lr,
@@ -209,12 +215,14 @@ def train(args: argparse.Namespace) -> None:
         opt.step()
         if (step + 1) % args.ckpt_every == 0 or step + 1 == args.steps:
             bar.set_postfix(loss=f"{loss.item():.3f}")  # one host sync per checkpoint
-            save_checkpoint(out, net, manifest, optimizer=opt.state_dict(), step=step + 1)
+            save_checkpoint(progress, net, manifest, optimizer=opt.state_dict(),
+                            step=step + 1)
     print(f"trained to step {args.steps} in {time.time() - t0:.0f} s")
-    scores = evaluate(trained_detector(args, out), val)
+    scores = evaluate(trained_detector(args, progress), val)
     manifest["val_miou"] = round(float(scores["miou"]), 4)
-    ckpt = torch.load(out, weights_only=True)
+    ckpt = torch.load(progress, weights_only=True)
     save_checkpoint(out, net, manifest, optimizer=ckpt["optimizer"], step=ckpt["step"])
+    progress.unlink()
     table = format_table(f"{out.name}: {args.architecture} trained on domain {args.domain} "
                          f"({args.frames} frames, {args.steps} steps x {args.batch}), "
                          f"evaluated on {args.val_frames} val frames of domain "

@@ -60,10 +60,18 @@ def test_train_writes_manifest_and_resumes(tmp_path, capsys):
     assert ckpt["step"] == 2 and ckpt["manifest"]["appearance_domain"] == "B"
     assert ckpt["manifest"]["input_size"] == [24, 32]
     assert 0.0 <= ckpt["manifest"]["val_miou"] <= 1.0
+    progress = tmp_path / "det.pt.progress"
+    assert not progress.exists()  # the progress file is gone once the net is trained
+    _train(args + ["--steps", "2"])
+    assert "nothing to do" in capsys.readouterr().out
+    out.rename(progress)  # a run stopped before its end leaves only the progress file
     _train(args + ["--steps", "3"])
+    assert f"resumed {progress} at step 2" in capsys.readouterr().out
+    assert torch.load(out, weights_only=True)["step"] == 3 and not progress.exists()
+    _train(args + ["--steps", "4"])  # more steps continue from the trained net
     assert "resumed" in capsys.readouterr().out
-    assert torch.load(out, weights_only=True)["step"] == 3
-    assert table.read_text().count("mIoU") == 2
+    assert torch.load(out, weights_only=True)["step"] == 4
+    assert table.read_text().count("mIoU") == 3
 
 
 def _train(args: list[str]) -> None:
