@@ -26,18 +26,16 @@ mIoU; the per-category table is printed and, with ``--table``, appended to a tex
 from __future__ import annotations
 
 import argparse
-import os
 import time
 from collections.abc import Callable
 from pathlib import Path
 
 import torch
 import torch.nn.functional as F
-from torchrl.envs import TransformedEnv
 from tqdm import tqdm
 
-from torchnav import keys
 from torchnav.perception.detector import Detector
+from torchnav.perception.detector_frames import cached_frames
 from torchnav.perception.instance_targets import instance_targets
 from torchnav.perception.learned_detector import (
     ARCHITECTURES,
@@ -56,48 +54,8 @@ from torchnav.perception.maskrcnn_detector import (
 )
 from torchnav.perception.seg_metrics import confusion_matrix, segmentation_scores
 from torchnav.sim.camera import Camera
-from torchnav.sim.env import ObjectNavEnv
-from torchnav.sim.episode_source import EpisodeSource
-from torchnav.sim.render_rgbd import RenderRGBD
 
 Loss = Callable[[torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor]  # rgb, sem, inst
-
-
-def render_frames(split: str, domain: str, n: int, camera: Camera, seed: int,
-                  num_envs: int = 8, walk: int = 12) -> dict[str, torch.Tensor]:
-    """Return ``n`` (rgb, semantic_gt, instance_gt) frames of random walks in ``split``'s
-    houses, re-skinned in appearance ``domain``; every env restarts after ``walk`` steps."""
-    src = EpisodeSource(split, seed=seed, sample=True)
-    src.scenes = [s.rsplit("-", 1)[0] + f"-{domain}" for s in src.scenes]
-    env = TransformedEnv(ObjectNavEnv(num_envs=num_envs, source=src, seed=seed),
-                         RenderRGBD(camera))
-    g = torch.Generator().manual_seed(seed)
-    rgb, sem, inst = [], [], []
-    with tqdm(total=n, desc=f"render {split}/{domain}") as bar:
-        while sum(len(r) for r in rgb) < n:
-            td = env.reset()
-            for _ in range(walk):
-                action = torch.multinomial(torch.tensor([0.0, 0.5, 0.25, 0.25]), num_envs,
-                                           replacement=True, generator=g)
-                td = env.step(td.set(keys.ACTION, action))["next"]
-                rgb.append(td[keys.RGB])
-                sem.append(td[keys.SEMANTIC_GT].to(torch.uint8))
-                inst.append(td[keys.INSTANCE_GT].to(torch.int32))
-                bar.update(num_envs)
-    return {"rgb": torch.cat(rgb)[:n], "semantic": torch.cat(sem)[:n],
-            "instance": torch.cat(inst)[:n]}
-
-
-def cached_frames(cache: Path, split: str, domain: str, n: int, camera: Camera, seed: int):
-    path = cache / f"frames_{split}_{domain}_{n}_{camera.width}x{camera.height}_s{seed}.pt"
-    if path.exists():
-        return torch.load(path, weights_only=True)
-    frames = render_frames(split, domain, n, camera, seed)
-    cache.mkdir(parents=True, exist_ok=True)
-    tmp = Path(f"{path}.{os.getpid()}.tmp")  # concurrent runs may render the same frames
-    torch.save(frames, tmp)
-    tmp.replace(path)
-    return frames
 
 
 def class_weights(semantic: torch.Tensor) -> torch.Tensor:

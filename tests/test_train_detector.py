@@ -9,6 +9,7 @@ from torchvision.models.detection import maskrcnn_resnet50_fpn
 
 from torchnav.categories import BACKGROUND
 from torchnav.perception.detect import Detect
+from torchnav.perception.detector_frames import render_frames
 from torchnav.perception.learned_detector import LABELS
 from torchnav.perception.maskrcnn_detector import FINETUNED_LABELS
 from torchnav.sim.camera import Camera
@@ -21,7 +22,7 @@ _spec.loader.exec_module(td)
 
 
 def test_render_frames_shapes():
-    frames = td.render_frames("train", "B", 3, Camera(16, 12), seed=0, num_envs=1, walk=3)
+    frames = render_frames("train", "B", 3, Camera(16, 12), seed=0, num_envs=1, walk=3)
     assert frames["rgb"].shape == (3, 12, 16, 3) and frames["semantic"].shape == (3, 12, 16)
     assert frames["instance"].shape == (3, 12, 16)
     assert int(frames["semantic"].max()) <= BACKGROUND
