@@ -82,7 +82,8 @@ def measured_noise(pred: torch.Tensor, semantic_gt: torch.Tensor, instance_gt: t
             rate = float((label[seen] == d).double().mean()) if bool(seen.any()) else 0.0
             if d != c and rate >= min_rate:
                 confusion.append((CATEGORIES[c], CATEGORIES[d], round(rate, 4)))
-    miss_small = sum(e * x for e, x in zip(excess, size, strict=True)) / max(sum(x * x for x in size), 1e-12)
+    fit = sum(e * x for e, x in zip(excess, size, strict=True))
+    miss_small = fit / max(sum(x * x for x in size), 1e-12)
     non_goal = (truth >= goal) & (truth < BACKGROUND)
     fp = (detected & (label < goal))[non_goal].double().mean() if bool(non_goal.any()) else 0.0
     w = semantic_gt.shape[-1]
