@@ -57,13 +57,14 @@ def test_every_table_of_the_paper_has_a_file_and_its_rows_compose():
     check_jobs([j for j in jobs if j.table in ("frontier", "ppo_clip")])
 
 
-def test_a_row_needing_a_checkpoint_is_not_run_and_says_so(tmp_path):
+def test_a_row_needing_a_checkpoint_is_not_run_and_says_so(tmp_path, monkeypatch):
     table = load_table("perception")
+    monkeypatch.chdir(tmp_path)  # the rows' files are relative: none is here
     settings = StudySettings(split="val_mini", out_root=str(tmp_path))
     names = {j.row for j in study_jobs(settings, [table])}
     assert "c_gt_480_aug" in names and "c_learned_a_480_aug" not in names
     status = row_status(settings, table, table.rows["c_learned_a_480_aug"])
-    assert status.state == "needs checkpoint outputs/detector_A.pt (missing)"
+    assert status.state == "needs outputs/detector_A.pt (missing)"
     assert row_status(settings, table, table.rows["c_gt_480_aug"]).state == "missing"
 
 

@@ -146,7 +146,7 @@ def row_blocker(row: Row) -> str | None:
     if row.blocked:
         return f"blocked: {row.blocked}"
     missing = [p for p in row.needs if not Path(p).exists()]
-    return f"needs checkpoint {', '.join(missing)} (missing)" if missing else None
+    return f"needs {', '.join(missing)} (missing)" if missing else None
 
 
 def study_jobs(settings: StudySettings, tables: list[Table]) -> list[Job]:

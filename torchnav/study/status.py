@@ -34,7 +34,7 @@ class RowStatus:
 
     table: str
     row: str
-    state: str  # done | partial | missing | blocked: ... | needs checkpoint ...
+    state: str  # done | partial | missing | blocked: ... | needs <files> (missing)
     episodes: tuple[int, ...]
     total: int
     training: str = ""

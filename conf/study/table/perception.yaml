@@ -4,9 +4,11 @@
 # FT-MRCNN analogue, outputs/detector_A.pt) and on domain B run on A (off-domain, the
 # off-the-shelf MRCNN analogue, outputs/detector_B.pt); torchvision Mask R-CNN with a
 # fine-tuned (outputs/maskrcnn_A.pt) or COCO checkpoint (outputs/maskrcnn_coco.pt); the
-# noisy error model at its default rates and at several miss rates (the dose-response; no
-# anchor in the paper). RedNet, RF-DETR and YOLO11 have no row here yet. Rows whose
-# checkpoint is missing show as such in `status=true` and are skipped.
+# noisy error model at its default rates, at several miss rates (the dose-response; no
+# anchor in the paper) and at the rates measured for the learned detectors
+# (recipes/calibrate_noise.py writes conf/stages/detector/noisy_like_learned_{a,b}.yaml).
+# RedNet, RF-DETR and YOLO11 have no row here yet. Rows whose checkpoint is missing show
+# as such in `status=true` and are skipped.
 # The reference is ground truth at 480 aug. (the paper's is FT-MRCNN, which needs a trained
 # checkpoint); each policy's rows are compared with that policy's reference.
 title: "Table 1: perception (detector x map size x augmentation)"
@@ -34,6 +36,14 @@ rows:
   c_noisy_miss04_480_aug:
     label: "C noisy miss 0.4 480 aug."
     eval: [policy=corner, detector=noisy, +detector.options.noise.miss_rate=0.4, mapping=m480, mapping.augment=true]
+  c_noisy_like_a_480_aug:
+    label: "C noisy at learned A's measured rates 480 aug."
+    eval: [policy=corner, detector=noisy_like_learned_a, mapping=m480, mapping.augment=true]
+    needs: [conf/stages/detector/noisy_like_learned_a.yaml]
+  c_noisy_like_b_480_aug:
+    label: "C noisy at learned B's measured rates 480 aug."
+    eval: [policy=corner, detector=noisy_like_learned_b, mapping=m480, mapping.augment=true]
+    needs: [conf/stages/detector/noisy_like_learned_b.yaml]
   c_learned_a_480_aug:
     label: "C learned A (in-domain) 480 aug."
     paper: C FT-MRCNN 480 aug
@@ -92,6 +102,16 @@ rows:
     label: "F noisy miss 0.4 480 aug."
     eval: [policy=frontier, detector=noisy, +detector.options.noise.miss_rate=0.4, mapping=m480, mapping.augment=true]
     vs: f_gt_480_aug
+  f_noisy_like_a_480_aug:
+    label: "F noisy at learned A's measured rates 480 aug."
+    eval: [policy=frontier, detector=noisy_like_learned_a, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+    needs: [conf/stages/detector/noisy_like_learned_a.yaml]
+  f_noisy_like_b_480_aug:
+    label: "F noisy at learned B's measured rates 480 aug."
+    eval: [policy=frontier, detector=noisy_like_learned_b, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+    needs: [conf/stages/detector/noisy_like_learned_b.yaml]
   f_learned_a_480_aug:
     label: "F learned A (in-domain) 480 aug."
     paper: F FT-MRCNN 480 aug
