@@ -14,8 +14,8 @@ the ``val`` houses (other seeds) in ``--val-domain`` (A, the benchmark's look). 
 frames are cached under ``--cache``. The checkpoint is written atomically every
 ``--ckpt-every`` steps with the optimiser state to ``<out>.progress``, and a rerun with
 the same ``--out`` resumes from it; ``--out`` itself is written once training and the
-val evaluation end, so a run that uses it never reads a half-trained net (a rerun with
-more ``--steps`` continues from it). The final checkpoint's manifest holds the val
+val evaluation end, without the optimiser state, so a run that uses it never reads a
+half-trained net (a rerun with more ``--steps`` continues from its weights). The final checkpoint's manifest holds the val
 mIoU; the per-category table is printed and, with ``--table``, appended to a text file.
 
     python recipes/train_detector.py --domain B --out outputs/detector_B.pt --steps 300
@@ -156,8 +156,10 @@ def train(args: argparse.Namespace) -> None:
         load_matching(net, args.init)
     opt = torch.optim.AdamW([p for p in net.parameters() if p.requires_grad], lr=args.lr,
                             weight_decay=1e-4)
-    if start:
+    if "optimizer" in (ckpt if start else {}):
         opt.load_state_dict(ckpt["optimizer"])
+    elif start:
+        print(f"{resume} holds no optimizer state (a trained net): AdamW starts afresh")
     g = torch.Generator().manual_seed(args.seed + start)
     net.train()
     t0 = time.time()
@@ -178,8 +180,7 @@ def train(args: argparse.Namespace) -> None:
     print(f"trained to step {args.steps} in {time.time() - t0:.0f} s")
     scores = evaluate(trained_detector(args, progress), val)
     manifest["val_miou"] = round(float(scores["miou"]), 4)
-    ckpt = torch.load(progress, weights_only=True)
-    save_checkpoint(out, net, manifest, optimizer=ckpt["optimizer"], step=ckpt["step"])
+    save_checkpoint(out, net, manifest, step=args.steps)  # weights only: a third the size
     progress.unlink()
     table = format_table(f"{out.name}: {args.architecture} trained on domain {args.domain} "
                          f"({args.frames} frames, {args.steps} steps x {args.batch}), "

@@ -69,8 +69,9 @@ def test_train_writes_manifest_and_resumes(tmp_path, capsys):
     _train(args + ["--steps", "3"])
     assert f"resumed {progress} at step 2" in capsys.readouterr().out
     assert torch.load(out, weights_only=True)["step"] == 3 and not progress.exists()
+    assert "optimizer" not in torch.load(out, weights_only=True)
     _train(args + ["--steps", "4"])  # more steps continue from the trained net
-    assert "resumed" in capsys.readouterr().out
+    assert "AdamW starts afresh" in capsys.readouterr().out
     assert torch.load(out, weights_only=True)["step"] == 4
     assert table.read_text().count("mIoU") == 3
 
