@@ -67,7 +67,8 @@ def main(cfg: DictConfig) -> None:
             failed = e
     root = study_root(settings)
     doc = Path(cfg.results_doc) if settings.split is None else root / "results.md"
-    write_report(settings, tables, selected_tables("all", table_dir), doc)
+    readme = Path(cfg.readme) if cfg.readme and settings.split is None else None
+    write_report(settings, tables, selected_tables("all", table_dir), doc, readme)
     print(f"wrote {root}/<table>/table.md, {root}/findings.md and {doc}")
     if failed is not None:
         raise SystemExit(str(failed))

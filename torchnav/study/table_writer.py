@@ -68,7 +68,8 @@ def table_rows(table: Table, rows: dict[str, RowData], init: dict[str, RowData],
     return out
 
 
-def _diff(d: dict | None) -> str:
+def diff_cell(d: dict | None) -> str:
+    """Return a paired difference (percent points) as ``mean ±ci/ci_house (p ...)``."""
     if not d:
         return "-"
     house = f"/{100 * d['ci_house']:.1f}" if d.get("ci_house") is not None else ""
@@ -104,8 +105,8 @@ def table_markdown(table: Table, rows: list[dict], rule: str) -> str:
                 p = r[f"paper_{c}"]
                 cells.append("-" + (f" [{p:.{1 if c in PERCENT else 3}f}]" if p is not None
                                     else ""))
-        cells += [_diff(r.get("vs_ref_SR")), _diff(r.get("vs_ref_SPL")),
-                  _diff(r.get("learning_SR"))]
+        cells += [diff_cell(r.get("vs_ref_SR")), diff_cell(r.get("vs_ref_SPL")),
+                  diff_cell(r.get("learning_SR"))]
         body.append(cells)
     lines += markdown_grid(head, body)
     return "\n".join(lines)

@@ -1,0 +1,42 @@
+"""The README's study block: rows with results, findings run so far, only the block rewritten."""
+
+import pytest
+
+from torchnav.study.readme_block import BEGIN, END, replace_block, study_block
+
+
+def _entry(row, episodes=None, **figures):
+    r = {"table": "perception", "row": row, "label": row.upper(), "reference": "ref"}
+    if episodes:
+        r.update(episodes=episodes, **figures)
+    return r
+
+
+def test_block_lists_rows_with_results_and_findings_that_ran():
+    entries = [
+        _entry("ref", 10, SR=0.9, SR_ci=0.05, SPL=0.5, **{"D-SR": 0.7, "D-SPL": 0.4}),
+        _entry("row", 8, SR=0.75, SPL=0.4, **{"D-SR": 0.6, "D-SPL": 0.35},
+               vs_ref_SR={"mean": -0.125, "ci": 0.1, "ci_house": 0.2, "p": 0.5}),
+        _entry("missing"),
+    ]
+    judged = [
+        {"id": "a", "claim": "A wins", "verdict": "inconclusive", "tests": [
+            {"metric": "SR", "comparison": "ref - row", "expected": 1, "verdict": "inconclusive",
+             "mean": 0.125, "ci": 0.1, "ci_house": 0.2, "won": 2, "lost": 1, "p": 0.5,
+             "episodes": 8, "margin": 0}]},
+        {"id": "b", "claim": "B wins", "verdict": "not run", "tests": []},
+    ]
+    lines = study_block(entries, judged, {"perception": 1200}).splitlines()
+    assert lines[2] == "| perception | REF | 10 of 1200 | 90.0 ±5.0 | 50.0 | 70.0 | 40.0 | - | `ref` |"
+    assert lines[3].endswith("| -12.5 ±10.0/20.0 (p 0.5) | `ref` |")
+    assert not any("MISSING" in x for x in lines)
+    assert "(1 of 2 wait for rows that have not run)" in lines[5]
+    assert any(x.startswith("- **(a) A wins**: inconclusive") for x in lines)
+    assert not any("(b)" in x for x in lines)
+
+
+def test_only_the_block_is_rewritten_and_missing_markers_are_named():
+    text = f"# t\nabove\n{BEGIN}\nold rows\n{END}\nbelow\n"
+    assert replace_block(text, "new rows") == f"# t\nabove\n{BEGIN}\nnew rows\n{END}\nbelow\n"
+    with pytest.raises(ValueError, match="end study"):
+        replace_block(f"above\n{BEGIN}\nold\n", "new")
