@@ -1,0 +1,79 @@
+"""Carry the study's evaluation records and detector checkpoints between machines.
+
+``outputs/`` is not tracked, and a fresh machine starts without it; this study's rows
+take CPU-days, so their records are kept here in the repository and restored before a
+study resumes:
+
+    python studies/test_split_tables/sync_records.py restore   # records -> outputs/
+    python recipes/study.py table=perception                   # resumes every row
+    python studies/test_split_tables/sync_records.py save      # outputs/ -> records
+
+Per run folder it copies ``config.json`` and ``episodes.jsonl``; a file is copied only
+where the destination lacks it or holds fewer complete lines (a records file only
+grows), so neither direction loses episodes. Checkpoints (``outputs/detector_*.pt``)
+are copied where the destination lacks them and refused where both differ.
+"""
+
+from __future__ import annotations
+
+import filecmp
+import shutil
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parents[1]
+PAIRS = {"evals": ("outputs/study/evals", "records/evals"),
+         "checkpoints": ("outputs", "records/checkpoints")}
+CHECKPOINTS = ("detector_A.pt", "detector_B.pt")
+
+
+def complete_lines(path: Path) -> int:
+    """Return the number of newline-terminated lines of ``path`` (0 if missing)."""
+    return path.read_bytes().count(b"\n") if path.exists() else 0
+
+
+def copy_runs(src: Path, dst: Path) -> int:
+    """Copy each run's config and longer records from ``src`` to ``dst``; return files copied."""
+    copied = 0
+    for records in sorted(src.glob("*/*/episodes.jsonl")):
+        run = records.parent.relative_to(src)
+        (dst / run).mkdir(parents=True, exist_ok=True)
+        for name in ("config.json", "episodes.jsonl"):
+            a, b = src / run / name, dst / run / name
+            if a.exists() and (not b.exists() or complete_lines(a) > complete_lines(b)):
+                shutil.copyfile(a, b)
+                copied += 1
+    return copied
+
+
+def copy_checkpoints(src: Path, dst: Path) -> int:
+    """Copy the detector checkpoints ``dst`` lacks; raise if both hold different ones."""
+    copied = 0
+    for name in CHECKPOINTS:
+        a, b = src / name, dst / name
+        if not a.exists():
+            continue
+        if b.exists() and not filecmp.cmp(a, b, shallow=False):
+            raise SystemExit(f"{b} and {a} differ: a run's records belong to one of them; "
+                             "move one away by hand")
+        if not b.exists():
+            dst.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(a, b)
+            copied += 1
+    return copied
+
+
+def main(direction: str) -> None:
+    if direction not in ("save", "restore"):
+        raise SystemExit(f"direction={direction!r}; allowed: 'save', 'restore'")
+    for kind, (outputs, kept) in PAIRS.items():
+        src, dst = REPO / outputs, HERE / kept
+        if direction == "restore":
+            src, dst = dst, src
+        n = (copy_runs if kind == "evals" else copy_checkpoints)(src, dst)
+        print(f"{direction} {kind}: {n} files copied to {dst.relative_to(REPO)}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else "")
