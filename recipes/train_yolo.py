@@ -66,7 +66,6 @@ def yolo_dataset(cache: Path, frames: dict, val: dict, key: str) -> Path:
         shutil.rmtree(tmp, ignore_errors=True)
         write_yolo_dataset(tmp, {"train": frames, "val": val})
         tmp.replace(root)
-        data.write_text(data.read_text().replace(str(tmp.resolve()), str(root.resolve())))
     return data
 
 

@@ -71,7 +71,8 @@ def test_yolo_labels_round_trip_to_the_masks(tmp_path):
     frame = _frame()
     data = write_yolo_dataset(tmp_path, {"train": frame, "val": frame})
     text = data.read_text()
-    assert "train: images/train" in text and "val: images/val" in text
+    assert text.startswith("train: images/train\nval: images/val\nnames:\n")
+    assert "path:" not in text  # the yaml's folder is the root: the dataset can move
     for i, name in enumerate(CATEGORIES):
         assert f"  {i}: {name}\n" in text
     assert (tmp_path / "images/val/000001.png").exists()

@@ -11,6 +11,8 @@ polygon export of any labelling tool).
   (coordinates divided by the frame's width and height; class = torchnav category id),
   and ``data.yaml`` naming the splits and torchnav's categories, so a model trained on
   it maps onto torchnav by name (:func:`~torchnav.perception.yolo_detector.yolo_label_map`).
+  It has no ``path`` key: ultralytics then takes the yaml's folder as the dataset root,
+  so the folder can be moved.
 * :func:`write_coco_dataset`: Roboflow's COCO layout that RF-DETR's ``train`` reads,
   ``<split>/*.png`` beside ``<split>/_annotations.coco.json`` (splits ``train``,
   ``valid``, ``test``); an annotation per instance with all its polygons, category id =
@@ -85,7 +87,7 @@ def _write_image(path: Path, rgb: torch.Tensor) -> None:
 def write_yolo_dataset(root: str | Path, splits: dict[str, Frames]) -> Path:
     """Write ``splits`` (e.g. ``{"train": ..., "val": ...}``) under ``root`` in ultralytics'
     segmentation layout; return the path of its ``data.yaml``."""
-    root = Path(root).resolve()
+    root = Path(root)
     for split, frames in splits.items():
         h, w = frames["rgb"].shape[1:3]
         scale = np.array([w, h], dtype=np.float64)
@@ -97,9 +99,8 @@ def write_yolo_dataset(root: str | Path, splits: dict[str, Frames]) -> Path:
             (root / "labels" / split / f"{i:06d}.txt").write_text(
                 "".join(line + "\n" for line in lines))
     names = "".join(f"  {i}: {name}\n" for i, name in enumerate(CATEGORIES))
-    lines = [f"path: {root}"] + [f"{s}: images/{s}" for s in splits]
     data = root / "data.yaml"
-    data.write_text("\n".join(lines) + "\nnames:\n" + names)
+    data.write_text("".join(f"{s}: images/{s}\n" for s in splits) + "names:\n" + names)
     return data
 
 
@@ -127,7 +128,7 @@ def write_coco_dataset(root: str | Path, splits: dict[str, Frames]) -> Path:
     unknown = set(splits) - set(COCO_SPLITS)
     if unknown:
         raise ValueError(f"splits {sorted(unknown)}: RF-DETR's COCO layout has only {COCO_SPLITS}")
-    root = Path(root).resolve()
+    root = Path(root)
     for split, frames in splits.items():
         for i, rgb in enumerate(frames["rgb"]):
             _write_image(root / split / f"{i:06d}.png", rgb)
