@@ -1,6 +1,6 @@
 """recipes/train_yolo.py: one epoch through ultralytics' training API with the network
 refused, a checkpoint the yolo backend loads with torchnav's categories, the quality
-table, and a rerun that reuses the finished checkpoint."""
+table, a rerun that reuses the finished checkpoint, and a killed run that resumes."""
 
 import importlib.util
 import socket
@@ -64,3 +64,36 @@ def test_trains_offline_into_a_backend_checkpoint(tmp_path, monkeypatch, capsys)
     from ultralytics import settings
 
     assert settings["sync"] is False and settings["raytune"] is False
+
+
+def test_a_killed_run_resumes(tmp_path, monkeypatch, capsys):
+    from ultralytics.engine.trainer import BaseTrainer
+
+    cache = tmp_path / "cache"
+    _fake_cache(cache, "train", 8, 0)
+    _fake_cache(cache, "val", 4, 1)
+    out = tmp_path / "yolo.pt"
+    args = ["--out", str(out), "--frames", "8", "--val-frames", "4", "--width", "32",
+            "--height", "24", "--imgsz", "32", "--epochs", "2", "--batch", "4",
+            "--cache", str(cache)]
+    save = BaseTrainer.save_model
+
+    def killed_after_first_epoch(self):
+        save(self)
+        if self.epoch == 0:
+            raise KeyboardInterrupt("killed")
+
+    threads = torch.get_num_threads()
+    try:
+        monkeypatch.setattr(BaseTrainer, "save_model", killed_after_first_epoch)
+        with pytest.raises(KeyboardInterrupt):
+            ty.main(args)
+        assert not out.exists()
+        monkeypatch.setattr(BaseTrainer, "save_model", save)
+        ty.main(args)
+    finally:
+        torch.set_num_threads(threads)
+    assert "resuming" in capsys.readouterr().out
+    assert torch.load(out, weights_only=False)["epoch"] == -1  # stripped: a finished run
+    results = Path(f"{out}.run") / "train" / "results.csv"
+    assert [row.split(",")[0] for row in results.read_text().splitlines()[1:]] == ["1", "2"]
