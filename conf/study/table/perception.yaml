@@ -7,8 +7,9 @@
 # noisy error model at its default rates, at several miss rates (the dose-response; no
 # anchor in the paper) and at the rates measured for the learned detectors
 # (recipes/calibrate_noise.py writes conf/stages/detector/noisy_like_learned_{a,b}.yaml).
-# RedNet, RF-DETR and YOLO11 have no row here yet. Rows whose checkpoint is missing show
-# as such in `status=true` and are skipped.
+# YOLO11n-seg trained in-domain (recipes/train_yolo.py, outputs/yolo11n_seg_A.pt); RedNet
+# and RF-DETR have no row (RF-DETR's training does not fit this CPU: docs/detectors.md).
+# Rows whose checkpoint is missing show as such in `status=true` and are skipped.
 # The reference is ground truth at 480 aug. (the paper's is FT-MRCNN, which needs a trained
 # checkpoint); each policy's rows are compared with that policy's reference.
 title: "Table 1: perception (detector x map size x augmentation)"
@@ -64,6 +65,11 @@ rows:
     paper: C MRCNN 480 aug
     eval: [policy=corner, detector=learned, detector.options.checkpoint=outputs/detector_B.pt, mapping=m480, mapping.augment=true]
     needs: [outputs/detector_B.pt]
+  c_yolo_a_480_aug:
+    label: "C YOLO11n-seg trained on A 480 aug."
+    paper: C FT-MRCNN 480 aug
+    eval: [policy=corner, detector=yolo, detector.options.checkpoint=outputs/yolo11n_seg_A.pt, mapping=m480, mapping.augment=true]
+    needs: [outputs/yolo11n_seg_A.pt]
   c_maskrcnn_a_480_aug:
     label: "C Mask R-CNN fine-tuned A 480 aug."
     paper: C FT-MRCNN 480 aug
@@ -136,6 +142,12 @@ rows:
     eval: [policy=frontier, detector=learned, detector.options.checkpoint=outputs/detector_B.pt, mapping=m480, mapping.augment=true]
     vs: f_gt_480_aug
     needs: [outputs/detector_B.pt]
+  f_yolo_a_480_aug:
+    label: "F YOLO11n-seg trained on A 480 aug."
+    paper: F FT-MRCNN 480 aug
+    eval: [policy=frontier, detector=yolo, detector.options.checkpoint=outputs/yolo11n_seg_A.pt, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+    needs: [outputs/yolo11n_seg_A.pt]
   f_maskrcnn_a_480_aug:
     label: "F Mask R-CNN fine-tuned A 480 aug."
     paper: F FT-MRCNN 480 aug
