@@ -97,3 +97,44 @@ def test_bad_map_size():
         SemanticMap(map_size=241)
     with pytest.raises(ValueError, match="map_size"):
         SemanticMap(map_size=120)
+
+
+def test_explored_area_counts_the_global_map_cells():
+    # the running count equals a sum over the whole global map through walks, points
+    # off the map, frames hitting cells already seen, and a partial reset
+    gen = torch.Generator().manual_seed(0)
+    sm = SemanticMap(camera=CAM)
+    pose = torch.tensor([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [0.0, 0.0, 2.0]])
+
+    def frame(pose):
+        td = _frame(pose)
+        td[keys.DEPTH] = torch.rand(3, CAM.height, CAM.width, 1, generator=gen) * 6.0
+        return td
+
+    def summed():
+        return sm.glob[:, EXPLORED].sum((1, 2)).float() * sm.res ** 2
+
+    area = sm._reset(None, frame(pose))[keys.EXPLORED_AREA]
+    assert torch.equal(area, summed()) and bool((area > 0).all())
+    for step in range(12):
+        pose = pose + torch.tensor([[0.9, 0.0, 0.5], [0.0, -1.3, 0.3], [0.05, 0.0, 0.0]])
+        area = sm._call(frame(pose))[keys.EXPLORED_AREA]
+        assert torch.equal(area, summed()), step
+        if step == 5:
+            reset = TensorDict({"_reset": torch.tensor([[False], [True], [False]])}, [3])
+            area = sm._reset(reset, frame(pose))[keys.EXPLORED_AREA]
+            assert torch.equal(area, summed())
+    assert float(summed()[0]) > float(summed()[2])  # env 0 walked off its first view
+
+
+def test_a_held_map_copy_is_never_overwritten():
+    sm = SemanticMap(camera=CAM)
+    pose = torch.tensor([[0.0, 0.0, 0.0]])
+    first = sm._reset(None, _frame(pose))
+    kept = first[LOCAL_MAP].clone()
+    for _ in range(3):  # later frames see more, into copies of their own
+        pose = pose + torch.tensor([[0.0, 0.0, 0.8]])
+        later = sm._call(_frame(pose))
+    assert torch.equal(first[LOCAL_MAP], kept)
+    assert not torch.equal(later[LOCAL_MAP], kept)
+    assert torch.equal(later[LOCAL_MAP], sm.local[:, :4 + 16])

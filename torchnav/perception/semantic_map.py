@@ -55,6 +55,7 @@ from torchnav.perception.map_augment import (
     stair_points,
 )
 from torchnav.perception.projection import cell_points
+from torchnav.perception.recycled_copies import RecycledCopies
 from torchnav.reset_mask import reset_mask
 from torchnav.sim.camera import Camera
 from torchnav.stateful import StatefulTransform
@@ -116,7 +117,8 @@ class SemanticMap(StatefulTransform):
     ``height_global_flat`` / ``height_window_flat`` / ``height_pooled_flat`` when
     ``height_map``, ``origin`` (B, 2) world x, y of global cell (0, 0), ``window``
     (B, 2) the window's (row, col) in the global map, ``steps`` (B,) steps since the
-    map was started and ``here`` (B, 2) the agent's global cell at the last frame.
+    map was started, ``here`` (B, 2) the agent's global cell at the last frame and
+    ``explored`` (B,) int32 the count of explored cells in the global map.
 
     A ``map_cleared`` (B,) bool in a step's tensordict (written by
     :class:`~torchnav.enhance.remapping_mask.RemappingMask` before this transform)
@@ -160,8 +162,10 @@ class SemanticMap(StatefulTransform):
                               / resolution) + 2
         self._near_plane = (2 * self.span) ** 2
         for name in ("global_flat", "window_flat", "pooled_flat", "origin", "window", "steps",
-                     "here") + (_HEIGHT_PLANES if height_map else ()):
+                     "here", "explored") + (_HEIGHT_PLANES if height_map else ()):
             self.register_buffer(name, None)
+        # the step's map copies, in memory reused once the step's consumers let go of them
+        self._local_copies, self._pooled_copies = RecycledCopies(), RecycledCopies()
         # per-cell point counts around the agent (16 labels, then the floor): scratch,
         # all zero between frames, so neither saved nor restored
         self.register_buffer("_counts", None, persistent=False)
@@ -189,6 +193,7 @@ class SemanticMap(StatefulTransform):
         self.window = torch.zeros(b, 2, dtype=torch.long, device=device)
         self.steps = torch.zeros(b, dtype=torch.long, device=device)
         self.here = torch.zeros(b, 2, dtype=torch.long, device=device)
+        self.explored = torch.zeros(b, dtype=torch.int32, device=device)
 
     def _scratch_counts(self) -> torch.Tensor:
         b, device = self.batch_size, self.steps.device
@@ -301,6 +306,20 @@ class SemanticMap(StatefulTransform):
         counts[key] = 0
         return hit
 
+    def _count_explored(self, cells: MapCells) -> None:
+        """Add to ``explored`` the global cells among ``cells`` not explored yet, once each
+        (border cells excluded): the explored area without summing the whole map."""
+        g, gp = 2 * self.m, 2 * self.m + 2
+        idx = cells.in_global.reshape(-1)
+        env_plane = self.channels * gp * gp
+        pos = idx % env_plane  # channel 0: the padded cell
+        r, c = pos // gp, pos % gp
+        fresh = (r >= 1) & (r <= g) & (c >= 1) & (c <= g) \
+            & (self.global_flat[idx + EXPLORED * gp * gp] == 0)
+        new = torch.unique(idx[fresh])
+        self.explored += torch.bincount(new // env_plane, minlength=self.batch_size).to(
+            torch.int32)
+
     def _heights(self, cells: MapCells, h: torch.Tensor, ok: torch.Tensor) -> None:
         """Raise the (one-channel) height planes at ``cells`` to ``h`` where ``ok``."""
         h = h.clamp_min(0.0).view(-1)
@@ -334,6 +353,7 @@ class SemanticMap(StatefulTransform):
         self._put(cells, OBSTACLE, 1, (h >= lo) & (h <= top))
         if self.aug.clear_free:
             self._repool(cells.take(free).masked(seen))
+        self._count_explored(cells)
         self._put(cells, EXPLORED, 1)
         self._put(cells.take(cats), category_channel(cat), 1, hit, pool=False)
         if self.aug.stairs:
@@ -371,7 +391,7 @@ class SemanticMap(StatefulTransform):
                 hl[e].copy_(hg[e, r:r + m, c:c + m])
 
     def _write(self, td: TensorDictBase) -> TensorDictBase:
-        local = self.local[:, :NUM_MAP_CHANNELS].clone()
+        local = self._local_copies.copy(self.local[:, :NUM_MAP_CHANNELS])
         if self.aug.remove_blobs:
             obst = remove_small_blobs(local[:, OBSTACLE] > 0, self.aug.min_blob_cells)
             local[:, OBSTACLE] = obst.to(torch.uint8)
@@ -380,10 +400,9 @@ class SemanticMap(StatefulTransform):
                 torch.uint8)
         td.set(keys.LOCAL_MAP, local)
         td.set(keys.MAP_ORIGIN, self.window_origin())
-        td.set(keys.GLOBAL_MAP, self.pooled.clone())
+        td.set(keys.GLOBAL_MAP, self._pooled_copies.copy(self.pooled))
         td.set(keys.GLOBAL_MAP_ORIGIN, self.origin.clone())
-        explored = self.glob[:, EXPLORED].sum((1, 2), dtype=torch.int32).float()  # 2x faster
-        td.set(keys.EXPLORED_AREA, explored * self.res ** 2)
+        td.set(keys.EXPLORED_AREA, self.explored.float() * self.res ** 2)
         if self.aug.stairs:
             td.set(keys.STAIR_MAP, self.local[:, STAIRS].clone())
         if self.height:
@@ -414,12 +433,16 @@ class SemanticMap(StatefulTransform):
     def clear(self, mask: torch.Tensor, xy: torch.Tensor) -> None:
         """Start a fresh map, centred on ``xy`` (B, 2), for the envs in ``mask`` (B,)."""
         b = mask.shape[0]
+        envs = mask.nonzero()[:, 0].tolist()  # a fill per env: a masked fill costs 100x more
         for name in ("global_flat", "window_flat", "pooled_flat") + (
                 _HEIGHT_PLANES if self.height else ()):
-            getattr(self, name).view(b, -1)[mask] = 0
+            flat = getattr(self, name).view(b, -1)
+            for e in envs:
+                flat[e].zero_()
         centre = xy - self.m * self.res  # the agent sits in the global map's middle
         self.origin = torch.where(mask[:, None], centre, self.origin)
         self.steps = torch.where(mask, 0, self.steps)
+        self.explored = torch.where(mask, 0, self.explored)
         self.here = torch.where(mask[:, None], self._cell(xy), self.here)
         self._recentre(mask)
 
