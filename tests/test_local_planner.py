@@ -11,15 +11,16 @@ from torchrl.envs import Compose, TransformedEnv
 from torchnav import keys
 from torchnav.categories import GOAL_CATEGORIES
 from torchnav.nav.dilation import disk_dilation
-from torchnav.nav.grid_distance import distance_fields
+from torchnav.nav.grid_distance import _dijkstra_batch, distance_fields
 from torchnav.nav.local_planner import LocalPlanner
 from torchnav.perception.semantic_map import SemanticMap
 from torchnav.sim.env import ObjectNavEnv
 from torchnav.sim.render_rgbd import RenderRGBD
 
 
-def reference_field(trav: np.ndarray, goal: np.ndarray) -> np.ndarray:
-    """Plain heapq Dijkstra with the same moves (no corner cutting)."""
+def reference_field(trav: np.ndarray, goal: np.ndarray, limit: float = math.inf) -> np.ndarray:
+    """Plain heapq Dijkstra with the same moves (no corner cutting), in float64 cells;
+    cells beyond ``limit`` stay inf."""
     m = trav.shape[0]
     trav = trav | goal
     dist = np.full(trav.shape, np.inf)
@@ -39,7 +40,7 @@ def reference_field(trav: np.ndarray, goal: np.ndarray) -> np.ndarray:
                 if not (trav[r + dr, c] and trav[r, c + dc]):
                     continue
                 nd = d + math.hypot(dr, dc)
-                if nd < dist[rr, cc]:
+                if nd < dist[rr, cc] and nd <= limit:
                     dist[rr, cc] = nd
                     heapq.heappush(heap, (nd, rr, cc))
     return dist
@@ -57,6 +58,25 @@ def test_distance_fields_equal_a_reference_dijkstra():
         ok = np.isfinite(ref)
         np.testing.assert_allclose(field[i][ok], ref[ok], atol=1e-4)
     assert np.isinf(field[2]).all()
+
+
+def test_bucket_search_equals_a_heap_dijkstra_bit_for_bit():
+    # the numba search settles a unit-wide distance bucket at a time: its float64
+    # fields must be the heap's exactly (open and cluttered grids, many goals, limits)
+    gen = torch.Generator().manual_seed(2)
+    n, m = 6, 40
+    trav = torch.rand(n, m, m, generator=gen) > torch.tensor([0.0, 0.1, 0.3, 0.4, 0.2, 0.35]
+                                                              )[:, None, None]
+    goal = torch.rand(n, m, m, generator=gen) > 0.995
+    goal[0] = False
+    goal[0, 5, 7] = True
+    limit = np.array([np.inf, np.inf, 25.0, np.inf, 9.5, 17.0])
+    out = np.empty((n, m * m))
+    _dijkstra_batch((trav | goal).numpy(), goal.numpy(), limit, out)
+    for i in range(n):
+        ref = reference_field(trav[i].numpy(), goal[i].numpy(), limit[i])
+        assert np.isfinite(ref).sum() > 100, i
+        assert np.array_equal(out[i].reshape(m, m), ref), i
 
 
 def test_limited_distance_fields_are_exact_up_to_the_limit():
