@@ -102,6 +102,14 @@ def test_distance_fields_reject_bad_shapes():
         distance_fields(grid, grid)
 
 
+def test_disk_dilation_of_a_uint8_map_channel_is_that_of_its_bool_mask():
+    gen = torch.Generator().manual_seed(3)
+    channel = (torch.rand(2, 30, 30, generator=gen) > 0.9).to(torch.uint8) * 3  # nonzero: set
+    for r in (0, 1, 3, 10):
+        got = disk_dilation(channel, r)
+        assert got.dtype == torch.bool and torch.equal(got, disk_dilation(channel > 0, r))
+
+
 def test_disk_dilation_with_all_rectangles_is_the_exact_disk():
     for r in (1, 3, 7):
         m = torch.zeros(1, 21, 21, dtype=torch.bool)

@@ -45,9 +45,10 @@ def _sliding_max(x: torch.Tensor, half: int, dim: int) -> torch.Tensor:
 
 
 def disk_dilation(mask: torch.Tensor, radius: int, rectangles: int = 4) -> torch.Tensor:
-    """Return (B, M, N) bool ``mask`` dilated by a disk of ``radius`` cells (0: a copy)."""
+    """Return (B, M, N) bool ``mask`` (bool, or uint8 whose nonzero cells are set: a map
+    channel needs no conversion) dilated by a disk of ``radius`` cells (0: a copy)."""
     if radius <= 0:
-        return mask.clone()
+        return mask != 0
     steps = _half_widths(radius)
     pick = sorted({round(i * radius / max(1, rectangles - 1)) for i in range(rectangles)})
     # a rectangle inside a taller one of the same width adds nothing

@@ -298,8 +298,8 @@ class LocalPlanner(StatefulTransform):
         moved = self._follow_window(origin)
         self._mark_collisions(pose, origin)
         here = self._cells(pose[:, None, :2], origin)[:, 0].clamp(0, m - 1)
-        obstacle = disk_dilation(lm[:, OBSTACLE] > 0, self.obs_r)
-        trav = (~obstacle & ~self.collision_map) | (lm[:, PAST] > 0)
+        obstacle = disk_dilation(lm[:, OBSTACLE], self.obs_r)  # uint8 0/1: no bool pass
+        trav = (obstacle | self.collision_map).logical_not_() | (lm[:, PAST] > 0)
         step = torch.arange(-1, 2, device=dev)  # the agent's 3 x 3 cells, one write
         trav[torch.arange(b, device=dev)[:, None, None],
              (here[:, 0, None, None] + step[:, None]).clamp(0, m - 1),
