@@ -166,3 +166,19 @@ def test_planner_names_a_non_finite_goal(bad):
     goal[1, 0] = bad
     with pytest.raises(ValueError, match=r"goal_world must be finite.*envs \[1\]"):
         env.step(td.set("goal_world", goal))
+
+
+def test_reset_envs_gives_the_masked_envs_a_fresh_state_and_keeps_the_others():
+    planner, fresh = LocalPlanner(), LocalPlanner()
+    planner._ensure_state(3, 20, torch.device("cpu"))
+    fresh._ensure_state(3, 20, torch.device("cpu"))
+    gen = torch.Generator().manual_seed(4)
+    for name, buf in planner.named_buffers():
+        buf.copy_(torch.rand(buf.shape, generator=gen) * 9)
+    before = {name: buf.clone() for name, buf in planner.named_buffers()}
+    planner.reset_envs(torch.tensor([True, False, True]))
+    for name, buf in planner.named_buffers():
+        new = getattr(fresh, name)
+        assert torch.equal(buf[1], before[name][1]), name
+        assert torch.equal(buf[[0, 2]].isnan(), new[[0, 2]].isnan()), name
+        assert torch.equal(buf[[0, 2]].nan_to_num(), new[[0, 2]].nan_to_num()), name

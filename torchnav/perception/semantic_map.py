@@ -433,12 +433,10 @@ class SemanticMap(StatefulTransform):
     def clear(self, mask: torch.Tensor, xy: torch.Tensor) -> None:
         """Start a fresh map, centred on ``xy`` (B, 2), for the envs in ``mask`` (B,)."""
         b = mask.shape[0]
-        envs = mask.nonzero()[:, 0].tolist()  # a fill per env: a masked fill costs 100x more
+        envs = mask.nonzero()[:, 0]  # index_fill_: a masked fill costs 100x more on the CPU
         for name in ("global_flat", "window_flat", "pooled_flat") + (
                 _HEIGHT_PLANES if self.height else ()):
-            flat = getattr(self, name).view(b, -1)
-            for e in envs:
-                flat[e].zero_()
+            getattr(self, name).view(b, -1).index_fill_(0, envs, 0)
         centre = xy - self.m * self.res  # the agent sits in the global map's middle
         self.origin = torch.where(mask[:, None], centre, self.origin)
         self.steps = torch.where(mask, 0, self.steps)
