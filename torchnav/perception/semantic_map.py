@@ -117,8 +117,7 @@ class SemanticMap(StatefulTransform):
     ``height_global_flat`` / ``height_window_flat`` / ``height_pooled_flat`` when
     ``height_map``, ``origin`` (B, 2) world x, y of global cell (0, 0), ``window``
     (B, 2) the window's (row, col) in the global map, ``steps`` (B,) steps since the
-    map was started, ``here`` (B, 2) the agent's global cell at the last frame and
-    ``explored`` (B,) int32 the count of explored cells in the global map.
+    map was started and ``here`` (B, 2) the agent's global cell at the last frame.
 
     A ``map_cleared`` (B,) bool in a step's tensordict (written by
     :class:`~torchnav.enhance.remapping_mask.RemappingMask` before this transform)
@@ -162,7 +161,7 @@ class SemanticMap(StatefulTransform):
                               / resolution) + 2
         self._near_plane = (2 * self.span) ** 2
         for name in ("global_flat", "window_flat", "pooled_flat", "origin", "window", "steps",
-                     "here", "explored") + (_HEIGHT_PLANES if height_map else ()):
+                     "here") + (_HEIGHT_PLANES if height_map else ()):
             self.register_buffer(name, None)
         # the step's map copies, in memory reused once the step's consumers let go of them
         self._local_copies, self._pooled_copies = RecycledCopies(), RecycledCopies()
@@ -193,7 +192,6 @@ class SemanticMap(StatefulTransform):
         self.window = torch.zeros(b, 2, dtype=torch.long, device=device)
         self.steps = torch.zeros(b, dtype=torch.long, device=device)
         self.here = torch.zeros(b, 2, dtype=torch.long, device=device)
-        self.explored = torch.zeros(b, dtype=torch.int32, device=device)
 
     def _scratch_counts(self) -> torch.Tensor:
         b, device = self.batch_size, self.steps.device
@@ -306,20 +304,6 @@ class SemanticMap(StatefulTransform):
         counts[key] = 0
         return hit
 
-    def _count_explored(self, cells: MapCells) -> None:
-        """Add to ``explored`` the global cells among ``cells`` not explored yet, once each
-        (border cells excluded): the explored area without summing the whole map."""
-        g, gp = 2 * self.m, 2 * self.m + 2
-        idx = cells.in_global.reshape(-1)
-        env_plane = self.channels * gp * gp
-        pos = idx % env_plane  # channel 0: the padded cell
-        r, c = pos // gp, pos % gp
-        fresh = (r >= 1) & (r <= g) & (c >= 1) & (c <= g) \
-            & (self.global_flat[idx + EXPLORED * gp * gp] == 0)
-        new = torch.unique(idx[fresh])
-        self.explored += torch.bincount(new // env_plane, minlength=self.batch_size).to(
-            torch.int32)
-
     def _heights(self, cells: MapCells, h: torch.Tensor, ok: torch.Tensor) -> None:
         """Raise the (one-channel) height planes at ``cells`` to ``h`` where ``ok``."""
         h = h.clamp_min(0.0).view(-1)
@@ -353,7 +337,6 @@ class SemanticMap(StatefulTransform):
         self._put(cells, OBSTACLE, 1, (h >= lo) & (h <= top))
         if self.aug.clear_free:
             self._repool(cells.take(free).masked(seen))
-        self._count_explored(cells)
         self._put(cells, EXPLORED, 1)
         self._put(cells.take(cats), category_channel(cat), 1, hit, pool=False)
         if self.aug.stairs:
@@ -402,7 +385,10 @@ class SemanticMap(StatefulTransform):
         td.set(keys.MAP_ORIGIN, self.window_origin())
         td.set(keys.GLOBAL_MAP, self._pooled_copies.copy(self.pooled))
         td.set(keys.GLOBAL_MAP_ORIGIN, self.origin.clone())
-        td.set(keys.EXPLORED_AREA, self.explored.float() * self.res ** 2)
+        # row sums in int16 (0/1 cells: <= 2M a row), then int32: 10x faster than one int32
+        # sum, whose cast of the whole plane pays page faults on a fresh temporary
+        explored = self.glob[:, EXPLORED].sum(2, dtype=torch.int16).sum(1, dtype=torch.int32)
+        td.set(keys.EXPLORED_AREA, explored.float() * self.res ** 2)
         if self.aug.stairs:
             td.set(keys.STAIR_MAP, self.local[:, STAIRS].clone())
         if self.height:
@@ -440,7 +426,6 @@ class SemanticMap(StatefulTransform):
         centre = xy - self.m * self.res  # the agent sits in the global map's middle
         self.origin = torch.where(mask[:, None], centre, self.origin)
         self.steps = torch.where(mask, 0, self.steps)
-        self.explored = torch.where(mask, 0, self.explored)
         self.here = torch.where(mask[:, None], self._cell(xy), self.here)
         self._recentre(mask)
 
