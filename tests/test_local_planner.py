@@ -173,7 +173,7 @@ def test_reset_envs_gives_the_masked_envs_a_fresh_state_and_keeps_the_others():
     planner._ensure_state(3, 20, torch.device("cpu"))
     fresh._ensure_state(3, 20, torch.device("cpu"))
     gen = torch.Generator().manual_seed(4)
-    for name, buf in planner.named_buffers():
+    for buf in planner.buffers():
         buf.copy_(torch.rand(buf.shape, generator=gen) * 9)
     before = {name: buf.clone() for name, buf in planner.named_buffers()}
     planner.reset_envs(torch.tensor([True, False, True]))

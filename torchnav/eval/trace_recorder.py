@@ -62,10 +62,11 @@ class TraceRecorder(StatefulTransform):
             self.path[mask] = 0.0
         self.distance[rows, steps] = td[keys.DISTANCE_TO_GOAL]
         self.path[rows, steps] = td[keys.PATH_LENGTH]
-        if keys.LOCAL_MAP in td:
-            ids = torch.tensor(GOAL_CATEGORIES, device=dev)[td[keys.GOAL_CATEGORY]]
-            cat = td[keys.LOCAL_MAP][rows, category_channel(ids)]
-            self.seen |= cat.flatten(1).amax(1) > 0
+        if keys.LOCAL_MAP in td:  # only the envs that have not seen it yet need a look
+            todo = (~self.seen).nonzero()[:, 0]
+            ids = torch.tensor(GOAL_CATEGORIES, device=dev)[td[keys.GOAL_CATEGORY][todo]]
+            cat = td[keys.LOCAL_MAP][todo, category_channel(ids)]
+            self.seen[todo] = cat.flatten(1).amax(1) > 0
 
     def _call(self, next_td: TensorDictBase) -> TensorDictBase:
         self._record(next_td, None)
