@@ -10,6 +10,7 @@ from torchrl.envs import Compose, TransformedEnv
 
 from torchnav import keys
 from torchnav.categories import GOAL_CATEGORIES
+from torchnav.map_channels import category_channel
 from torchnav.nav.dilation import disk_dilation
 from torchnav.nav.grid_distance import _dijkstra_batch, distance_fields
 from torchnav.nav.local_planner import LocalPlanner
@@ -182,3 +183,17 @@ def test_reset_envs_gives_the_masked_envs_a_fresh_state_and_keeps_the_others():
         assert torch.equal(buf[1], before[name][1]), name
         assert torch.equal(buf[[0, 2]].isnan(), new[[0, 2]].isnan()), name
         assert torch.equal(buf[[0, 2]].nan_to_num(), new[[0, 2]].nan_to_num()), name
+
+
+def test_goal_cells_are_the_dilated_category_once_mapped_else_the_goal_point():
+    planner = LocalPlanner()
+    planner._ensure_state(2, 40, torch.device("cpu"))
+    lm = torch.zeros(2, 20, 40, 40, dtype=torch.uint8)  # the map's uint8 channels
+    goal_cat = torch.tensor([1, 1])
+    channel = category_channel(GOAL_CATEGORIES[1])
+    lm[0, channel, 20, 20] = 1  # env 0 has mapped its goal category
+    goal, found = planner._goal_cells(lm, goal_cat, torch.tensor([[5, 6], [7, 8]]))
+    assert found.dtype == torch.bool and found.tolist() == [True, False]
+    assert goal.dtype == torch.bool
+    assert torch.equal(goal[0], disk_dilation(lm[0:1, channel] > 0, planner.goal_r)[0])
+    assert goal[1].nonzero().tolist() == [[7, 8]]

@@ -236,7 +236,7 @@ class LocalPlanner(StatefulTransform):
         rows = torch.arange(b, device=lm.device)
         ids = torch.tensor(GOAL_CATEGORIES, device=lm.device)[goal_cat]
         cat = lm[rows, category_channel(ids)]  # uint8 0/1, as the map
-        found = cat.flatten(1).any(1)
+        found = cat.flatten(1).amax(1) > 0
         redo = found & (cat != self.category_cells).flatten(1).any(1)
         if bool(redo.any()):
             self.category_cells[redo] = cat[redo]
