@@ -10,16 +10,18 @@ from torchrl.envs import Compose, TransformedEnv
 
 from torchnav import keys
 from torchnav.categories import GOAL_CATEGORIES
+from torchnav.map_channels import category_channel
 from torchnav.nav.dilation import disk_dilation
-from torchnav.nav.grid_distance import distance_fields
+from torchnav.nav.grid_distance import _dijkstra_batch, distance_fields
 from torchnav.nav.local_planner import LocalPlanner
 from torchnav.perception.semantic_map import SemanticMap
 from torchnav.sim.env import ObjectNavEnv
 from torchnav.sim.render_rgbd import RenderRGBD
 
 
-def reference_field(trav: np.ndarray, goal: np.ndarray) -> np.ndarray:
-    """Plain heapq Dijkstra with the same moves (no corner cutting)."""
+def reference_field(trav: np.ndarray, goal: np.ndarray, limit: float = math.inf) -> np.ndarray:
+    """Plain heapq Dijkstra with the same moves (no corner cutting), in float64 cells;
+    cells beyond ``limit`` stay inf."""
     m = trav.shape[0]
     trav = trav | goal
     dist = np.full(trav.shape, np.inf)
@@ -39,7 +41,7 @@ def reference_field(trav: np.ndarray, goal: np.ndarray) -> np.ndarray:
                 if not (trav[r + dr, c] and trav[r, c + dc]):
                     continue
                 nd = d + math.hypot(dr, dc)
-                if nd < dist[rr, cc]:
+                if nd < dist[rr, cc] and nd <= limit:
                     dist[rr, cc] = nd
                     heapq.heappush(heap, (nd, rr, cc))
     return dist
@@ -57,6 +59,25 @@ def test_distance_fields_equal_a_reference_dijkstra():
         ok = np.isfinite(ref)
         np.testing.assert_allclose(field[i][ok], ref[ok], atol=1e-4)
     assert np.isinf(field[2]).all()
+
+
+def test_bucket_search_equals_a_heap_dijkstra_bit_for_bit():
+    # the numba search settles a unit-wide distance bucket at a time: its float64
+    # fields must be the heap's exactly (open and cluttered grids, many goals, limits)
+    gen = torch.Generator().manual_seed(2)
+    n, m = 6, 40
+    trav = torch.rand(n, m, m, generator=gen) > torch.tensor([0.0, 0.1, 0.3, 0.4, 0.2, 0.35]
+                                                              )[:, None, None]
+    goal = torch.rand(n, m, m, generator=gen) > 0.995
+    goal[0] = False
+    goal[0, 5, 7] = True
+    limit = np.array([np.inf, np.inf, 25.0, np.inf, 9.5, 17.0])
+    out = np.empty((n, m * m))
+    _dijkstra_batch((trav | goal).numpy(), goal.numpy(), limit, out)
+    for i in range(n):
+        ref = reference_field(trav[i].numpy(), goal[i].numpy(), limit[i])
+        assert np.isfinite(ref).sum() > 100, i
+        assert np.array_equal(out[i].reshape(m, m), ref), i
 
 
 def test_limited_distance_fields_are_exact_up_to_the_limit():
@@ -80,6 +101,14 @@ def test_distance_fields_reject_bad_shapes():
     with pytest.raises(ValueError, match="traversable"):
         grid = torch.ones(2, 4, 5, dtype=torch.bool)
         distance_fields(grid, grid)
+
+
+def test_disk_dilation_of_a_uint8_map_channel_is_that_of_its_bool_mask():
+    gen = torch.Generator().manual_seed(3)
+    channel = (torch.rand(2, 30, 30, generator=gen) > 0.9).to(torch.uint8) * 3  # nonzero: set
+    for r in (0, 1, 3, 10):
+        got = disk_dilation(channel, r)
+        assert got.dtype == torch.bool and torch.equal(got, disk_dilation(channel > 0, r))
 
 
 def test_disk_dilation_with_all_rectangles_is_the_exact_disk():
@@ -138,3 +167,33 @@ def test_planner_names_a_non_finite_goal(bad):
     goal[1, 0] = bad
     with pytest.raises(ValueError, match=r"goal_world must be finite.*envs \[1\]"):
         env.step(td.set("goal_world", goal))
+
+
+def test_reset_envs_gives_the_masked_envs_a_fresh_state_and_keeps_the_others():
+    planner, fresh = LocalPlanner(), LocalPlanner()
+    planner._ensure_state(3, 20, torch.device("cpu"))
+    fresh._ensure_state(3, 20, torch.device("cpu"))
+    gen = torch.Generator().manual_seed(4)
+    for buf in planner.buffers():
+        buf.copy_(torch.rand(buf.shape, generator=gen) * 9)
+    before = {name: buf.clone() for name, buf in planner.named_buffers()}
+    planner.reset_envs(torch.tensor([True, False, True]))
+    for name, buf in planner.named_buffers():
+        new = getattr(fresh, name)
+        assert torch.equal(buf[1], before[name][1]), name
+        assert torch.equal(buf[[0, 2]].isnan(), new[[0, 2]].isnan()), name
+        assert torch.equal(buf[[0, 2]].nan_to_num(), new[[0, 2]].nan_to_num()), name
+
+
+def test_goal_cells_are_the_dilated_category_once_mapped_else_the_goal_point():
+    planner = LocalPlanner()
+    planner._ensure_state(2, 40, torch.device("cpu"))
+    lm = torch.zeros(2, 20, 40, 40, dtype=torch.uint8)  # the map's uint8 channels
+    goal_cat = torch.tensor([1, 1])
+    channel = category_channel(GOAL_CATEGORIES[1])
+    lm[0, channel, 20, 20] = 1  # env 0 has mapped its goal category
+    goal, found = planner._goal_cells(lm, goal_cat, torch.tensor([[5, 6], [7, 8]]))
+    assert found.dtype == torch.bool and found.tolist() == [True, False]
+    assert goal.dtype == torch.bool
+    assert torch.equal(goal[0], disk_dilation(lm[0:1, channel] > 0, planner.goal_r)[0])
+    assert goal[1].nonzero().tolist() == [[7, 8]]

@@ -55,6 +55,7 @@ from torchnav.perception.map_augment import (
     stair_points,
 )
 from torchnav.perception.projection import cell_points
+from torchnav.perception.recycled_copies import RecycledCopies
 from torchnav.reset_mask import reset_mask
 from torchnav.sim.camera import Camera
 from torchnav.stateful import StatefulTransform
@@ -162,6 +163,8 @@ class SemanticMap(StatefulTransform):
         for name in ("global_flat", "window_flat", "pooled_flat", "origin", "window", "steps",
                      "here") + (_HEIGHT_PLANES if height_map else ()):
             self.register_buffer(name, None)
+        # the step's map copies, in memory reused once the step's consumers let go of them
+        self._local_copies, self._pooled_copies = RecycledCopies(), RecycledCopies()
         # per-cell point counts around the agent (16 labels, then the floor): scratch,
         # all zero between frames, so neither saved nor restored
         self.register_buffer("_counts", None, persistent=False)
@@ -371,7 +374,7 @@ class SemanticMap(StatefulTransform):
                 hl[e].copy_(hg[e, r:r + m, c:c + m])
 
     def _write(self, td: TensorDictBase) -> TensorDictBase:
-        local = self.local[:, :NUM_MAP_CHANNELS].clone()
+        local = self._local_copies.copy(self.local[:, :NUM_MAP_CHANNELS])
         if self.aug.remove_blobs:
             obst = remove_small_blobs(local[:, OBSTACLE] > 0, self.aug.min_blob_cells)
             local[:, OBSTACLE] = obst.to(torch.uint8)
@@ -380,10 +383,12 @@ class SemanticMap(StatefulTransform):
                 torch.uint8)
         td.set(keys.LOCAL_MAP, local)
         td.set(keys.MAP_ORIGIN, self.window_origin())
-        td.set(keys.GLOBAL_MAP, self.pooled.clone())
+        td.set(keys.GLOBAL_MAP, self._pooled_copies.copy(self.pooled))
         td.set(keys.GLOBAL_MAP_ORIGIN, self.origin.clone())
-        explored = self.glob[:, EXPLORED].sum((1, 2), dtype=torch.int32).float()  # 2x faster
-        td.set(keys.EXPLORED_AREA, explored * self.res ** 2)
+        # row sums in int16 (0/1 cells: <= 2M a row), then int32: 10x faster than one int32
+        # sum, whose cast of the whole plane pays page faults on a fresh temporary
+        explored = self.glob[:, EXPLORED].sum(2, dtype=torch.int16).sum(1, dtype=torch.int32)
+        td.set(keys.EXPLORED_AREA, explored.float() * self.res ** 2)
         if self.aug.stairs:
             td.set(keys.STAIR_MAP, self.local[:, STAIRS].clone())
         if self.height:
@@ -414,9 +419,10 @@ class SemanticMap(StatefulTransform):
     def clear(self, mask: torch.Tensor, xy: torch.Tensor) -> None:
         """Start a fresh map, centred on ``xy`` (B, 2), for the envs in ``mask`` (B,)."""
         b = mask.shape[0]
+        envs = mask.nonzero()[:, 0]  # index_fill_: a masked fill costs 100x more on the CPU
         for name in ("global_flat", "window_flat", "pooled_flat") + (
                 _HEIGHT_PLANES if self.height else ()):
-            getattr(self, name).view(b, -1)[mask] = 0
+            getattr(self, name).view(b, -1).index_fill_(0, envs, 0)
         centre = xy - self.m * self.res  # the agent sits in the global map's middle
         self.origin = torch.where(mask[:, None], centre, self.origin)
         self.steps = torch.where(mask, 0, self.steps)
