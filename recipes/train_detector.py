@@ -15,8 +15,9 @@ frames are cached under ``--cache``. The checkpoint is written atomically every
 ``--ckpt-every`` steps with the optimiser state to ``<out>.progress``, and a rerun with
 the same ``--out`` resumes from it; ``--out`` itself is written once training and the
 val evaluation end, without the optimiser state, so a run that uses it never reads a
-half-trained net (a rerun with more ``--steps`` continues from its weights). The final checkpoint's manifest holds the val
-mIoU; the per-category table is printed and, with ``--table``, appended to a text file.
+half-trained net (a rerun with more ``--steps`` continues from its weights). The final
+checkpoint's manifest holds the val mIoU; the per-category table is printed and, with
+``--table``, appended to a text file.
 
     python recipes/train_detector.py --domain B --out outputs/detector_B.pt --steps 300
     python recipes/train_detector.py --architecture maskrcnn_resnet50_fpn \

@@ -25,7 +25,7 @@ def test_evaluate_resumes_to_the_same_table(tmp_path, store):
     assert fresh.summary == resumed.summary and fresh.records == resumed.records
     assert fresh.report.splitlines()[2] == resumed.report.splitlines()[2]  # the table row
     rows = [json.loads(x) for x in (part / "episodes.jsonl").read_text().splitlines()]
-    assert sorted(r["episode_index"] for r in rows) == [0, 1]
+    assert sorted(r["episode_index"] for r in rows) == [0, 10]  # one house, then the next
     assert {"failure", "spl", "d_spl", "steps", "path_length", "category"} <= set(rows[0])
     for name in ("summary.md", "summary.csv", "summary.json", "failures.json"):
         assert (part / name).exists()
@@ -142,3 +142,16 @@ def test_a_resume_whose_input_file_changed_at_the_same_path_is_refused(tmp_path,
     with pytest.raises(ValueError, match="input_files.eval.split"):
         evaluate(run, store)
     assert len((tmp_path / "run" / "episodes.jsonl").read_text().splitlines()) == 1
+
+
+def test_a_capped_evaluation_runs_the_first_episodes_handed_out_one_per_house(tmp_path, store):
+    from torchnav.sim.episodes import load_split
+    from torchnav.study.status import stored_count, wanted_episodes
+
+    result = evaluate(_cfg(tmp_path, "eval.num_episodes=5"), store)  # val_mini: 5 houses
+    indices = {r["episode_index"] for r in result.records}
+    assert indices == wanted_episodes("val_mini", 5) and len(indices) == 5
+    episodes = load_split("val_mini").episodes
+    assert len({episodes[i].scene_id for i in indices}) == 5  # not the first house's five
+    assert stored_count(tmp_path, wanted_episodes("val_mini", 5)) == 5
+    assert stored_count(tmp_path, wanted_episodes("val_mini", 3)) == 3

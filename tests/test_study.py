@@ -120,11 +120,11 @@ def test_table_writer_against_hand_computed_records(tmp_path):
     table = parse_table("t", {"title": "T", "paper_table": "A3", "reference": "ref", "rows": {
         "ref": {"eval": [], "paper": "Default"},
         "other": {"eval": [], "paper": "Nearest", "train": []}}})
-    ref = load_row([write_run(tmp_path / "ref", [1, 1, 0, 1])], 4)
+    ref = load_row([write_run(tmp_path / "ref", [1, 1, 0, 1])], range(4))
     # two seeds of the other row, pooled per episode: means 0.5, 1, 0, 0.5
     other = load_row([write_run(tmp_path / "o0", [1, 1, 0, 0]),
-                      write_run(tmp_path / "o1", [0, 1, 0, 1])], 4)
-    init = load_row([write_run(tmp_path / "i0", [0, 0, 0, 0])], 4)
+                      write_run(tmp_path / "o1", [0, 1, 0, 1])], range(4))
+    init = load_row([write_run(tmp_path / "i0", [0, 0, 0, 0])], range(4))
     rows = table_rows(table, {"ref": ref, "other": other}, {"other": init}, {})
     r = {x["row"]: x for x in rows}
     assert r["ref"]["SR"] == pytest.approx(0.75) and r["other"]["SR"] == pytest.approx(0.5)
@@ -144,10 +144,10 @@ def rows_for_findings(tmp_path: Path) -> dict:
     a = [1] * 40
     b = [0] * 40
     mixed = [1, 0] * 20
-    return {"t/a": load_row([write_run(tmp_path / "a", a)], 40),
-            "t/b": load_row([write_run(tmp_path / "b", b)], 40),
-            "t/m": load_row([write_run(tmp_path / "m", mixed)], 40),
-            "t/m2": load_row([write_run(tmp_path / "m2", mixed[1:] + [1])], 40)}
+    return {"t/a": load_row([write_run(tmp_path / "a", a)], range(40)),
+            "t/b": load_row([write_run(tmp_path / "b", b)], range(40)),
+            "t/m": load_row([write_run(tmp_path / "m", mixed)], range(40)),
+            "t/m2": load_row([write_run(tmp_path / "m2", mixed[1:] + [1])], range(40))}
 
 
 def test_findings_judge_reproduced_contradicted_inconclusive(tmp_path):

@@ -92,10 +92,10 @@ def test_records_without_goal_seen_or_reached_have_no_funnel(tmp_path):
 
 
 def test_reference_to_row_flows_sum_to_the_shared_episodes(tmp_path):
-    ref = load_row([write_records(tmp_path / "r", case_records())], 9)
+    ref = load_row([write_records(tmp_path / "r", case_records())], range(9))
     other_recs = [record(i, True, True, "success", 0.0) for i in range(5)]
     other_recs[0] = record(0, True, True, "wrong_object", 2.0)
-    other = load_row([write_records(tmp_path / "o", other_recs)], 9)
+    other = load_row([write_records(tmp_path / "o", other_recs)], range(9))
     flows = outcome_flows(ref.runs[0], other.runs[0])
     assert sum(flows.values()) == 5  # the episodes both rows hold
     assert flows == {("success", "stopped_far_from_goal"): 1,
@@ -117,8 +117,8 @@ def test_report_writes_breakdown_funnel_and_notes_rows_that_predate_it(tmp_path)
     old[1] = record(1, None, None, "wrong_object", 2.0, funnel=False)
     old[3] = record(3, None, None, "success", 0.0, funnel=False)
     rows = {"new": load_row([write_records(tmp_path / "n0", case_records()),
-                             write_records(tmp_path / "n1", case_records())], 9),
-            "old": load_row([write_records(tmp_path / "o", old)], 9)}
+                             write_records(tmp_path / "n1", case_records())], range(9)),
+            "old": load_row([write_records(tmp_path / "o", old)], range(9))}
     md = failures_markdown(table, rows)
     breakdown = next(x for x in md.splitlines() if x.startswith("| new |"))
     assert "| 2 (11 %) | 4 (22 %) | 4 (22 %) |" in breakdown  # both seeds counted

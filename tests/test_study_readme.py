@@ -27,7 +27,8 @@ def test_block_lists_rows_with_results_and_findings_that_ran():
         {"id": "b", "claim": "B wins", "verdict": "not run", "tests": []},
     ]
     lines = study_block(entries, judged, {"perception": 1200}).splitlines()
-    assert lines[2] == "| perception | REF | 10 of 1200 | 90.0 ±5.0 | 50.0 | 70.0 | 40.0 | - | `ref` |"
+    assert lines[2] == ("| perception | REF | 10 of 1200 | 90.0 ±5.0 | 50.0 | 70.0 | 40.0 | - "
+                        "| `ref` |")
     assert lines[3].endswith("| -12.5 ±10.0/20.0 (p 0.5) | `ref` |")
     assert not any("MISSING" in x for x in lines)
     assert "(1 of 2 wait for rows that have not run)" in lines[5]

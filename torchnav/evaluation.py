@@ -150,8 +150,9 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> EvaluationResu
     if not 0 < total <= len(source):
         raise ValueError(f"eval.num_episodes={e.num_episodes}: must be in 1..{len(source)}")
     results = ResultsStore(Path(cfg.out_dir), run_cfg)  # written once the run is checked
-    source.skip = {i for i in results.done if i < total} | set(range(total, len(source)))
-    todo = total - len(results.done & set(range(total)))
+    wanted = set(source.order[:total])  # the first `total` handed out: every house
+    source.skip = (results.done & wanted) | (set(range(len(source))) - wanted)
+    todo = total - len(results.done & wanted)
     if results.done:
         print(f"resuming {results.dir}: {total - todo} of {total} episodes already done")
     t0, steps = time.perf_counter(), 0
@@ -162,7 +163,7 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> EvaluationResu
     wall = time.perf_counter() - t0
     name = f"{cfg.policy.name} / {cfg.detector.name} / {cfg.mapping.name} / {cfg.enhance.name}"
     # the episodes asked for: a shorter rerun of a longer run summarises its own episodes
-    summary, failures, table = write_summary(results, f"{name} / {e.split}", total)
+    summary, failures, table = write_summary(results, f"{name} / {e.split}", wanted)
     outcomes = ", ".join(f"{k} {v}" for k, v in failures.items())
     report = f"{table}\n\nepisode outcomes: {outcomes}"
     videos = transforms_of(env, EpisodeVideo)
@@ -173,5 +174,5 @@ def evaluate(cfg: DictConfig, store: SceneStore | None = None) -> EvaluationResu
         report += (f"\n\n{todo} episodes, {steps} low-level steps in {wall:.0f} s "
                    f"({steps / wall:.0f} steps/s, B={e.num_envs})")
     report += f"\nwrote {results.dir}/summary.md, summary.csv, summary.json, episodes.jsonl"
-    records = [results.records[i] for i in sorted(results.records) if i < total]
+    records = [results.records[i] for i in sorted(results.records) if i in wanted]
     return EvaluationResult(results.dir, summary, records, failures, report)

@@ -26,6 +26,7 @@ from __future__ import annotations
 import csv
 import json
 from collections import Counter
+from collections.abc import Collection
 from pathlib import Path
 
 import torch
@@ -37,12 +38,12 @@ from torchnav.eval.results_store import ResultsStore
 from torchnav.eval.table import markdown_table
 
 
-def write_summary(store: ResultsStore, name: str, episodes: int | None = None
+def write_summary(store: ResultsStore, name: str, episodes: Collection[int] | None = None
                   ) -> tuple[dict, dict[str, int], str]:
-    """Write summary.{md,csv,json} and failures.json from the stored records of episode
-    indices below ``episodes`` (all of them if None); return the summary, the failure
-    counts and the markdown table."""
-    rows = [store.records[i] for i in sorted(store.records) if episodes is None or i < episodes]
+    """Write summary.{md,csv,json} and failures.json from the stored records of the
+    episode indices in ``episodes`` (all of them if None); return the summary, the
+    failure counts and the markdown table."""
+    rows = [store.records[i] for i in sorted(store.records) if episodes is None or i in episodes]
     per = {k: torch.tensor([r[k] for r in rows]) for k in METRIC_NAMES}
     summary = summarize(per)
     if all("scene_id" in r for r in rows):

@@ -40,7 +40,7 @@ from torchnav.study.plan import (
 from torchnav.study.readme_block import replace_block, study_block
 from torchnav.study.row_results import RowData, load_row
 from torchnav.study.sankey import sankey_html, sankey_png
-from torchnav.study.status import row_status, split_size
+from torchnav.study.status import row_status, wanted_episodes
 from torchnav.study.table_writer import markdown_grid, table_rows, write_table
 from torchnav.study.tables import Table
 
@@ -48,14 +48,14 @@ from torchnav.study.tables import Table
 def table_data(settings: StudySettings, table: Table) -> tuple[dict[str, RowData],
                                                                 dict[str, RowData]]:
     """Return a table's rows with results: ({row: trained / heuristic}, {row: untrained})."""
-    total = settings.episodes or split_size(split_of(settings, table))
+    wanted = wanted_episodes(split_of(settings, table), settings.episodes)
     rows, init = {}, {}
     for row in table.rows.values():
-        data = load_row(run_dirs(settings, table, row), total)
+        data = load_row(run_dirs(settings, table, row), wanted)
         if data is not None:
             rows[row.name] = data
         if row.is_rl:
-            start = load_row(run_dirs(settings, table, row, init=True), total)
+            start = load_row(run_dirs(settings, table, row, init=True), wanted)
             if start is not None:
                 init[row.name] = start
     return rows, init
@@ -227,7 +227,7 @@ def write_report(settings: StudySettings, tables: list[Table], all_tables: list[
         rows, init = table_data(settings, table)
         data.update({f"{table.name}/{n}": d for n, d in rows.items()})
         every += table_rows(table, rows, init, {})
-        totals[table.name] = settings.episodes or split_size(split_of(settings, table))
+        totals[table.name] = len(wanted_episodes(split_of(settings, table), settings.episodes))
     root = study_root(settings)
     root.mkdir(parents=True, exist_ok=True)
     judged = judge_findings(load_findings(), data)

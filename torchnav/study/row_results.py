@@ -16,7 +16,7 @@ against its negative episodes (:func:`torchnav.eval.paired.sign_test_p`).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -59,16 +59,16 @@ class RowData:
         return [r for run in self.runs for r in run]
 
 
-def load_row(dirs: Sequence[str | Path], total: int) -> RowData | None:
-    """Return the :class:`RowData` of a row's run folders over episodes 0..total-1 that
-    every folder holds, or None when some folder holds none."""
+def load_row(dirs: Sequence[str | Path], wanted: Collection[int]) -> RowData | None:
+    """Return the :class:`RowData` of a row's run folders over the episode indices of
+    ``wanted`` that every folder holds, or None when some folder holds none."""
     runs = []
     for d in dirs:
         path = Path(d) / "episodes.jsonl"
         if not path.exists():
             return None
         records, _, _ = stored_records(path.read_text())
-        runs.append({i: r for i, r in records.items() if i < total})
+        runs.append({i: r for i, r in records.items() if i in wanted})
     shared = sorted(set.intersection(*(set(r) for r in runs)))
     if not shared:
         return None

@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Collection
 from dataclasses import dataclass
 from pathlib import Path
 
 from torchnav.eval.results_store import stored_records
 from torchnav.policy.checkpoint import read_checkpoint
+from torchnav.sim.episode_source import interleaved_order
 from torchnav.sim.episodes import load_split, read_split
 from torchnav.study.plan import (
     StudySettings,
@@ -52,18 +54,20 @@ class RowStatus:
         return f"{head} episodes {counts} of {self.total}{train}"
 
 
-def split_size(split: str) -> int:
-    """Return the number of episodes of a split name or episode file."""
-    return len((read_split(split) if split.endswith(".json.gz") else load_split(split)).episodes)
+def wanted_episodes(split: str, n: int | None = None) -> frozenset[int]:
+    """Return the split indices of the first ``n`` episodes a split name or episode file
+    hands out (all of them if None): an evaluation capped at ``n`` runs these."""
+    episodes = (read_split(split) if split.endswith(".json.gz") else load_split(split)).episodes
+    return frozenset(interleaved_order(episodes)[:n])
 
 
-def stored_count(run_dir: Path, total: int) -> int:
-    """Return how many of episodes 0..total-1 a run folder holds."""
+def stored_count(run_dir: Path, wanted: Collection[int]) -> int:
+    """Return how many of the episode indices in ``wanted`` a run folder holds."""
     path = Path(run_dir) / "episodes.jsonl"
     if not path.exists():
         return 0
     records, _, _ = stored_records(path.read_text())
-    return sum(i < total for i in records)
+    return sum(i in wanted for i in records)
 
 
 def training_progress(directory: Path, frames: int) -> tuple[int, int]:
@@ -81,12 +85,13 @@ def training_progress(directory: Path, frames: int) -> tuple[int, int]:
 def row_status(settings: StudySettings, table: Table, row: Row) -> RowStatus:
     """Return the :class:`RowStatus` of one row."""
     split = split_of(settings, table)
-    total = settings.episodes or split_size(split)
+    wanted = wanted_episodes(split, settings.episodes)
+    total = len(wanted)
     blocker = row_blocker(row)
     if blocker:
         return RowStatus(table.name, row.name, blocker, (), total)
-    counts = tuple(stored_count(d, total) for d in run_dirs(settings, table, row))
-    init = tuple(stored_count(d, total) for d in run_dirs(settings, table, row, init=True)) \
+    counts = tuple(stored_count(d, wanted) for d in run_dirs(settings, table, row))
+    init = tuple(stored_count(d, wanted) for d in run_dirs(settings, table, row, init=True)) \
         if row.is_rl else ()
     training, trained = "", True
     if row.is_rl:
