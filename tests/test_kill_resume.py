@@ -51,7 +51,7 @@ def test_evaluation_killed_mid_episode_and_in_its_summaries_ends_as_uninterrupte
     assert len(_lines(out / "episodes.jsonl")) == 3
     assert _killed("evaluate", "none", 0, *args) == 0
     rows = [json.loads(x) for x in _lines(out / "episodes.jsonl")]
-    assert sorted(r["episode_index"] for r in rows) == [0, 1, 2]  # no duplicate
+    assert sorted(r["episode_index"] for r in rows) == [0, 10, 20]  # no duplicate: 3 houses
     assert sorted(rows, key=lambda r: r["episode_index"]) == fresh.records
     for name in SUMMARIES:
         assert (out / name).read_text() == (fresh.out_dir / name).read_text(), name
