@@ -47,7 +47,8 @@ def test_device_cpu_gives_the_records_of_before():
            for r in recs]
     assert got == [("val-0000", 40, "goal_never_seen", 3.7500009536743164, 0.0,
                     8.11246109008789),
-                   ("val-0020", 26, "success", 3.000002384185791, 0.8084161877632141, 0.0)]
+                   ("val-0200", 40, "goal_never_seen", 5.499997138977051, 0.0,
+                    4.513728141784668)]  # the second house's first (capped runs: f3b5c80)
     assert '"device"' not in (result.out_dir / "config.json").read_text()  # resumable as before
 
 

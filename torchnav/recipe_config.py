@@ -53,7 +53,7 @@ def config_groups(folder: str) -> str:
     """Return ``group: option, ...`` lines of the config groups in ``conf/<folder>``.
 
     >>> config_groups("stages").splitlines()[0]
-    'detector: gt, learned, maskrcnn, noisy'
+    'detector: gt, learned, maskrcnn, noisy, noisy_like_learned_a, noisy_like_learned_b, yolo'
     """
     return "\n".join(f"{g.name}: " + ", ".join(sorted(p.stem for p in g.glob("*.yaml")))
                      for g in sorted((CONF_DIR / folder).iterdir()) if g.is_dir())
