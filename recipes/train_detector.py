@@ -86,6 +86,14 @@ def format_table(title: str, scores: dict) -> str:
     return "\n".join(rows) + "\n"
 
 
+def print_table(table: str, path: str | None) -> None:
+    """Print a quality table and, with a ``path``, append it to that text file."""
+    print(table)
+    if path:
+        with open(path, "a") as f:
+            f.write(table + "\n")
+
+
 def load_matching(net: torch.nn.Module, path: str) -> None:
     """Load the tensors of checkpoint ``path`` whose names and shapes match ``net``'s."""
     ckpt = torch.load(path, map_location="cpu", weights_only=True)
@@ -187,10 +195,7 @@ def train(args: argparse.Namespace) -> None:
                          f"({args.frames} frames, {args.steps} steps x {args.batch}), "
                          f"evaluated on {args.val_frames} val frames of domain "
                          f"{args.val_domain}", scores)
-    print(table)
-    if args.table:
-        with open(args.table, "a") as f:
-            f.write(table + "\n")
+    print_table(table, args.table)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -34,7 +34,7 @@ from pathlib import Path
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from train_detector import cached_frames, evaluate, format_table  # noqa: E402
+from train_detector import cached_frames, evaluate, format_table, print_table  # noqa: E402
 
 from torchnav.perception.dataset_export import write_yolo_dataset  # noqa: E402
 from torchnav.sim.camera import Camera  # noqa: E402
@@ -106,10 +106,7 @@ def train(args: argparse.Namespace) -> None:
                          f"{args.hours} h max, imgsz {args.imgsz}), evaluated on "
                          f"{args.val_frames} val frames of domain {args.val_domain} at "
                          f"score {args.score_threshold}", scores)
-    print(table)
-    if args.table:
-        with open(args.table, "a") as f:
-            f.write(table + "\n")
+    print_table(table, args.table)
 
 
 def main(argv: list[str] | None = None) -> None:
