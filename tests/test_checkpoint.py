@@ -96,4 +96,4 @@ def test_resume_refuses_a_checkpoint_of_another_network_before_writing(tmp_path)
     assert str(err.value) == (f"checkpoint={str(ckpt)!r} was built for network=semexp, "
                               "obs=compressed, action=continuous; this run asks for "
                               "action=discrete")
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["checkpoint.pt"]  # nothing written
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["checkpoint.pt", "lock"]  # no run file

@@ -132,6 +132,52 @@ def test_resume_repeats_the_uninterrupted_run(tmp_path, store):
                         f"out_dir={part}"), store)
 
 
+def test_batchnorm_collects_with_running_statistics_and_learns_in_the_update(tmp_path, store,
+                                                                              monkeypatch):
+    """ResNet-18's BatchNorm: the collection runs the policy as the evaluations do (eval
+    mode, no statistics moved); only the update's loss passes (train mode) move them."""
+    cfg = _cfg(*TINY[1:], "network=resnet18", "network.pool=4", "train.eval_every=0",
+               "train.total_frames=4", f"out_dir={tmp_path}")
+    trainer = PPOTrainer(cfg, store)
+
+    def stats():
+        return [b.clone() for n, b in trainer.ac.named_buffers() if "running" in n]
+
+    start, seen = stats(), []
+    update = PPOUpdate.__call__
+
+    def watched(self, batch):
+        seen.append((self.ac.training, all(map(torch.equal, stats(), start))))
+        out = update(self, batch)
+        seen.append((self.ac.training, all(map(torch.equal, stats(), start))))
+        return out
+
+    monkeypatch.setattr(PPOUpdate, "__call__", watched)
+    trainer.run()
+    assert seen == [(False, True), (False, False)]  # eval mode around; moved by the update
+
+
+def test_a_run_another_live_process_trains_is_refused(tmp_path, store):
+    import subprocess
+    import sys
+
+    holder = subprocess.Popen(  # what a running trainer of tmp_path holds: its write lock
+        [sys.executable, "-c", "import time\nfrom pathlib import Path\nfrom "
+         "torchnav.eval.results_store import hold_directory\n"
+         f"hold_directory(Path({str(tmp_path)!r}))\nprint('held', flush=True)\n"
+         "time.sleep(60)"], stdout=subprocess.PIPE, text=True)
+    cfg = _cfg(*TINY, "train.total_frames=4", "resume=true", f"out_dir={tmp_path}")
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        with pytest.raises(ValueError, match="being written by another running process"):
+            PPOTrainer(cfg, store)
+    finally:
+        holder.kill()
+        holder.wait()
+    assert not (tmp_path / "config.json").exists()  # refused before anything was written
+    PPOTrainer(cfg, store)  # free once it ended
+
+
 def test_trained_policy_evaluates_with_the_evaluate_recipe(tmp_path, store):
     out = tmp_path / "run"
     PPOTrainer(_cfg(*TINY, "action=discrete", "train.total_frames=4", f"out_dir={out}"),

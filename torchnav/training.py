@@ -54,7 +54,7 @@ from torchnav.chains import (
     torch_device,
 )
 from torchnav.eval.metrics import episode_metrics, spl, summarize
-from torchnav.eval.results_store import config_diff
+from torchnav.eval.results_store import config_diff, hold_directory
 from torchnav.eval.runner import objectnav_env, run_episodes, traces
 from torchnav.policy.actor_critic import ActorCritic
 from torchnav.policy.checkpoint import (
@@ -117,7 +117,8 @@ class PPOTrainer:
     Building one checks ``cfg``, builds the actor-critic and its PPO update, and opens
     ``out_dir``: it writes ``config.json`` and ``policy_init.pt`` (the untrained network)
     for a new run, or restores the checkpoint with ``resume=true``; a checkpoint without
-    ``resume=true``, or a stored run of another configuration, is refused. Training
+    ``resume=true``, a stored run of another configuration, or an ``out_dir`` another
+    live process is training in (its write lock), is refused. Training
     starts with :meth:`run`.
 
     Args:
@@ -138,8 +139,8 @@ class PPOTrainer:
         >>> trainer = PPOTrainer(compose_config("train_ppo", tiny))
         >>> trainer.frames_per_batch, trainer.iterations, trainer.iteration  # 8 / (2 x 2)
         (4, 2, 0)
-        >>> sorted(p.name for p in Path(trainer.cfg.out_dir).iterdir())
-        ['config.json', 'policy_init.pt']
+        >>> sorted(p.name for p in Path(trainer.cfg.out_dir).iterdir())  # lock: its writer's
+        ['config.json', 'lock', 'policy_init.pt']
         >>> other = compose_config("train_ppo", tiny + ["train.horizon=4"])
         >>> PPOTrainer(other)  # doctest: +ELLIPSIS
         Traceback (most recent call last):
@@ -163,7 +164,9 @@ class PPOTrainer:
         self.frames_per_batch = t.num_envs * t.horizon
         self.iterations = math.ceil(t.total_frames / self.frames_per_batch)
         seed_all(cfg.seed)
-        self.ac = ActorCritic(self.spec, cfg.network.get("weights")).to(self.device)
+        # eval mode outside the update's loss passes (PPOUpdate): the collection runs the
+        # policy as the evaluations do, and moves no BatchNorm statistics
+        self.ac = ActorCritic(self.spec, cfg.network.get("weights")).to(self.device).eval()
         self.update = PPOUpdate(self.ac, PPOSettings(**t.ppo), self.iterations)
         self.iteration, self.frames, self.low_steps, self.wall = 0, 0, 0, 0.0
         self.ckpt_path = self.out / "checkpoint.pt"
@@ -172,6 +175,7 @@ class PPOTrainer:
     # ------------------------------------------------------------------ state
     def _load_or_start(self) -> None:
         self.out.mkdir(parents=True, exist_ok=True)
+        hold_directory(self.out)  # one writer: a second live trainer of out_dir is refused
         saved = self.out / "config.json"
         if self.ckpt_path.exists() and not self.cfg.resume:
             raise ValueError(f"out_dir={str(self.out)!r} holds a training run: pass "
@@ -269,13 +273,7 @@ class PPOTrainer:
     def run(self) -> dict[str, float]:
         """Train to ``train.total_frames``; return the last evaluation's metrics."""
         t = self.cfg.train
-        kept = [b.clone() for b in self.ac.buffers()]
-        # Building the collector runs the policy once (TorchRL learns its outputs); in train
-        # mode that moves BatchNorm's running statistics, and a resumed run builds one more
-        # collector than the run it continues: undo that pass, so that a resume is exact.
         collector = self._collector()
-        for b, k in zip(self.ac.buffers(), kept, strict=True):
-            b.copy_(k)
         eval_env = self._eval_env()
         logger = self._logger()
         if self._rng is not None:

@@ -78,15 +78,18 @@ def set_rng_state(state: dict) -> None:
     random.setstate(state["python"])
 
 
-def read_checkpoint(path: str | Path) -> dict:
-    """Return the checkpoint dict at ``path`` (with a clear error if it is not one)."""
+def read_checkpoint(path: str | Path, mmap: bool = False) -> dict:
+    """Return the checkpoint dict at ``path`` (with a clear error if it is not one).
+    ``mmap=True`` maps its tensors instead of reading them, for a reader of one counter of
+    a 1 GB training checkpoint (the study's status); a trainer must not keep mapped
+    tensors, which would hold the replaced file on disk until it ends."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"checkpoint={str(path)!r}: no such file")
     if not zipfile.is_zipfile(path):  # torch.save writes a zip archive; noise is none
         raise ValueError(f"not a torchnav policy checkpoint: {path} (not a torch file)")
     try:
-        ckpt = torch.load(path, map_location="cpu", weights_only=True)
+        ckpt = torch.load(path, map_location="cpu", weights_only=True, mmap=mmap)
     except pickle.UnpicklingError as e:
         found = re.search(r"(?:unsupported GLOBAL|Unsupported global: GLOBAL) (\S+)", str(e))
         what = f"it holds {found.group(1)}" if found else "torch refused a pickled object"

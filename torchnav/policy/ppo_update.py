@@ -5,6 +5,10 @@ SemExp's settings are the defaults (:class:`PPOSettings`): Adam at 2.5e-5, clip 
 lambda 0.95). An update computes the trunk's ``hidden`` and GAE advantages without
 gradients, then runs ``epochs`` passes of shuffled minibatches through TorchRL's
 ``ClipPPOLoss``; in each, the trunk is run once with gradients and both heads read it.
+The advantages run the network in eval mode, as the collection and the evaluations do
+(BatchNorm, ResNet-18's, reads its running statistics), the loss passes in train mode
+(batch statistics, which they update); the update leaves the network in eval mode, as
+Stable-Baselines3's ``set_training_mode`` does around its rollouts and updates.
 The learning rate is constant or decays linearly to 0 over ``total_updates``.
 """
 
@@ -108,7 +112,9 @@ class PPOUpdate:
                             - {keys.HIDDEN}, key=str)
 
     def advantages(self, batch: TensorDictBase) -> TensorDictBase:
-        """Write ``advantage`` and ``value_target`` into a (B, T) collector batch."""
+        """Write ``advantage`` and ``value_target`` into a (B, T) collector batch (the
+        network in eval mode)."""
+        self.ac.eval()
         with torch.no_grad():
             self.ac.trunk(batch)
             self.ac.trunk(batch["next"])
@@ -121,11 +127,13 @@ class PPOUpdate:
         return self.loss(minibatch)
 
     def __call__(self, batch: TensorDictBase) -> dict[str, float]:
-        """Run one update on ``batch``; return the mean losses and the learning rate."""
+        """Run one update on ``batch``; return the mean losses and the learning rate.
+        The network runs the losses in train mode and is left in eval mode."""
         s = self.settings
         flat = self.advantages(batch).select(*self._keep).reshape(-1)
         sums: dict[str, float] = {}
         count = 0
+        self.ac.train()
         for _ in range(s.epochs):
             for idx in torch.randperm(flat.shape[0]).split(s.minibatch):
                 out = self.losses(flat[idx])
@@ -139,6 +147,7 @@ class PPOUpdate:
                     sums[k] = sums.get(k, 0.0) + float(out[k].detach())
                 sums["grad_norm"] = sums.get("grad_norm", 0.0) + float(grad)
                 count += 1
+        self.ac.eval()
         lr = self.optimizer.param_groups[0]["lr"]
         self.scheduler.step()
         return {**{k: v / count for k, v in sums.items()}, "lr": lr}
