@@ -1,5 +1,6 @@
 """The house-resampling interval: wide where houses disagree, the per-episode one where
-every episode is its own house, zero where nothing varies."""
+every episode is its own house, the cluster-robust one for equal houses, zero where
+nothing varies."""
 
 import math
 
@@ -27,10 +28,16 @@ def test_one_episode_per_house_matches_the_normal_interval():
     assert got == pytest.approx(normal, rel=0.1)
 
 
-def test_houses_that_agree_add_only_the_episode_noise():
-    values = torch.tensor([1.0, 0.0] * 50)  # every house has SR 0.5
-    houses = [str(i // 10) for i in range(100)]
-    assert bootstrap_half_width(values, houses) < 0.12
+def test_equal_houses_match_the_cluster_robust_interval():
+    # 40 houses of 5 episodes, success rates spread by house: the interval of the mean of
+    # clusters is 1.96 sd(house means) / sqrt(houses) (the episodes' within-house noise is
+    # in the house means already; resampling episodes too would count it twice)
+    gen = torch.Generator().manual_seed(2)
+    rate = 0.3 + 0.5 * torch.rand(40, 1, generator=gen)
+    values = (torch.rand(40, 5, generator=gen) < rate).double()
+    robust = 1.96 * float(values.mean(1).std()) / math.sqrt(40)
+    got = bootstrap_half_width(values.reshape(-1), [str(i // 5) for i in range(200)], seed=3)
+    assert got == pytest.approx(robust, rel=0.1)
     assert bootstrap_half_width(torch.ones(20), ["a"] * 10 + ["b"] * 10) == 0.0
 
 

@@ -1,13 +1,19 @@
-"""95 % intervals that resample houses: a two-stage cluster bootstrap.
+"""95 % intervals that resample houses: a cluster bootstrap.
 
 Episodes of one house share its layout, size and objects, so they are not independent
 draws: an interval of ``1.96 s / sqrt(n)`` over episodes understates how much a metric
 would move on other houses. Each bootstrap replicate draws the houses with replacement,
-then, inside every drawn house, its episodes with replacement, and takes the mean over
-all drawn episodes. The interval is the 2.5-97.5 % percentile range of the replicates;
-:func:`house_half_widths` reports half its width (``<name>_ci_house``, beside the
-per-episode ``<name>_ci`` of :func:`~torchnav.eval.metrics.summarize`). Replicates are
-seeded, so a summary is reproducible.
+each with all its episodes, and takes the mean over the drawn episodes. The interval is
+the 2.5-97.5 % percentile range of the replicates; :func:`house_half_widths` reports half
+its width (``<name>_ci_house``, beside the per-episode ``<name>_ci`` of
+:func:`~torchnav.eval.metrics.summarize`). Replicates are seeded, so a summary is
+reproducible.
+
+Houses only, not episodes again inside each drawn house: a house's mean already varies
+with the episodes it happened to get, so the spread of the house means carries both
+levels of variance, and resampling the episodes too counts the within-house part twice
+(Davison & Hinkley, *Bootstrap Methods and their Application*, 1997, sec. 3.8). With two
+episodes per house (a capped run) that overstated the half-width by up to ~40 %.
 
 >>> import torch
 >>> values = torch.tensor([1.0] * 10 + [0.0] * 10)  # one house all success, one all failure
@@ -31,7 +37,7 @@ REPLICATES = 2000
 
 def bootstrap_half_width(values: torch.Tensor, houses: Sequence[str],
                          replicates: int = REPLICATES, seed: int = 0) -> float:
-    """Return half the width of the 95 % two-stage bootstrap interval of ``values``' mean.
+    """Return half the width of the 95 % house-bootstrap interval of ``values``' mean.
 
     Args:
         values: (E,) per-episode values.
@@ -45,20 +51,11 @@ def bootstrap_half_width(values: torch.Tensor, houses: Sequence[str],
     names = sorted(set(houses))
     index = {h: i for i, h in enumerate(names)}
     house = torch.tensor([index[h] for h in houses])
-    order = torch.argsort(house, stable=True)
-    counts = torch.bincount(house, minlength=len(names))
-    starts = torch.cumsum(counts, 0) - counts
-    sorted_values = values[order]
+    sums = torch.bincount(house, weights=values, minlength=len(names))
+    counts = torch.bincount(house, minlength=len(names)).double()
     gen = torch.Generator().manual_seed(seed)
     picked = torch.randint(len(names), (replicates, len(names)), generator=gen)  # houses
-    n = counts[picked]  # (R, H) episodes of each drawn house
-    top = int(counts.max())
-    u = torch.rand(replicates, len(names), top, generator=gen)
-    within = (u * n[..., None]).long()  # an episode index inside the drawn house
-    flat = (starts[picked][..., None] + within).clamp_max(values.numel() - 1)
-    live = torch.arange(top)[None, None, :] < n[..., None]
-    drawn = torch.where(live, sorted_values[flat], 0.0)
-    means = drawn.sum((1, 2)) / live.sum((1, 2))
+    means = sums[picked].sum(1) / counts[picked].sum(1)
     lo, hi = torch.quantile(means, torch.tensor([0.025, 0.975], dtype=torch.float64))
     return float(hi - lo) / 2
 
