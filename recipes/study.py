@@ -24,7 +24,7 @@ from torchnav.recipe_errors import recipe_main
 from torchnav.study.launch import check_jobs, launch
 from torchnav.study.plan import StudySettings, study_jobs, study_root
 from torchnav.study.report import write_report
-from torchnav.study.status import study_status
+from torchnav.study.status import pending_jobs, study_status
 from torchnav.study.tables import TABLE_DIR, selected_tables
 
 MODES = ("status", "report", "job")  # what the children of a study must not inherit
@@ -60,14 +60,16 @@ def main(cfg: DictConfig) -> None:
         check_jobs(jobs)
         keep = [o for o in HydraConfig.get().overrides.task if o.split("=")[0] not in MODES]
         args = (keep, cfg.launcher, cfg.jobs, list(cfg.launcher_overrides))
+        todo = pending_jobs(settings, tables, jobs)  # finished runs are not started again
         try:
-            launch([j.name for j in jobs if j.phase == 1], *args)
-            launch([j.name for j in jobs if j.phase == 2], *args)
+            launch([j.name for j in todo if j.phase == 1], *args)
+            launch([j.name for j in todo if j.phase == 2], *args)
         except RuntimeError as e:  # still write what finished
             failed = e
     root = study_root(settings)
-    doc = Path(cfg.results_doc) if settings.split is None else root / "results.md"
-    readme = Path(cfg.readme) if cfg.readme and settings.split is None else None
+    whole = settings.split is None and settings.episodes is None  # the tables as they are
+    doc = Path(cfg.results_doc) if whole else root / "results.md"  # a capped run: beside
+    readme = Path(cfg.readme) if cfg.readme and whole else None
     write_report(settings, tables, selected_tables("all", table_dir), doc, readme)
     print(f"wrote {root}/<table>/table.md, {root}/findings.md and {doc}")
     if failed is not None:

@@ -20,10 +20,9 @@ and counters of ``checkpoint.pt`` (all but its wall-clock time) and the logged s
   process did (``tests/test_kill_resume.py`` kills SemExp's inside the update, inside
   checkpointing and between iterations, with 1 and 2 workers).
 
-ResNet-18's BatchNorm runs in train mode during collection, so every forward pass moves
-its running statistics (saved with the weights), the one TorchRL's collector makes when
-it is built (to learn the policy's outputs) included: a resumed run builds it once more,
-and ``PPOTrainer.run`` undoes that pass, else these runs would differ there.
+ResNet-18's BatchNorm statistics (saved with the weights) move in the update's loss passes
+only: the collection, the one forward pass TorchRL's collector makes when it is built (a
+resumed run builds it once more) included, runs in eval mode.
 
 Checked here: CPU, ``train.compile=false``, the local collector (1 worker; 2 workers in
 ``tests/test_kill_resume.py``). Not checked: ``train.compile=true``, ``collector=ray``

@@ -12,6 +12,7 @@ from torchnav.sim.house import GENERATOR_VERSION
 from torchnav.study.findings import (
     Comparison,
     finding_verdict,
+    findings_markdown,
     judge_comparison,
     load_findings,
     parse_findings,
@@ -131,11 +132,15 @@ def test_table_writer_against_hand_computed_records(tmp_path):
     assert r["other"]["paper_SR"] == 66.8 and r["ref"]["paper_SPL"] == 40.3
     d = r["other"]["vs_ref_SR"]  # per episode: -0.5, 0, 0, -0.5
     assert d["mean"] == pytest.approx(-0.25) and (d["won"], d["lost"]) == (0, 2)
-    assert d["p"] == 0.5  # two-sided sign test of 0 against 2
+    assert d["p"] is None  # two seeds' means against one run: no fair sign test
+    same_runs = table_rows(table, {"ref": load_row([tmp_path / "ref", tmp_path / "ref"],
+                                                   range(4)), "other": other}, {}, {})
+    assert same_runs[1]["vs_ref_SR"]["p"] == 0.5  # two-sided sign test of 0 against 2
     assert d["ci"] == pytest.approx(1.96 * 0.288675 / 2, abs=1e-5)
     assert r["other"]["learning_SR"]["mean"] == pytest.approx(0.5)
     md = write_table(table, rows, "rule X", tmp_path / "out")
     assert "| other |  | 4 | 50.0 ±" in md and "[66.8]" in md and "-25.0 ±" in md
+    assert "(p n/a)" in md
     assert "rule X" in md and (tmp_path / "out" / "table.csv").read_text().count("\n") == 3
 
 
@@ -159,8 +164,20 @@ def test_findings_judge_reproduced_contradicted_inconclusive(tmp_path):
     # m and m2 disagree on every episode, 20 each way: mean 0, wide interval
     tie = judge_comparison(Comparison(("t/m",), ("t/m2",), "SR", 1), rows)
     assert tie["verdict"] == "inconclusive" and tie["p"] == 1.0
+    # identical rows: their interval is 0, but 40 tied episodes bound the difference only
+    # to +-3/40 (rule of three): not within 0.02; 400 tied episodes would be
     same = judge_comparison(Comparison(("t/m",), ("t/m",), "SR", 0, 0.02), rows)
-    assert same["verdict"] == "reproduced"  # identical rows are within any margin
+    assert same["ci"] == 0.0 and same["ci_floor"] == pytest.approx(3 / 40)
+    assert same["verdict"] == "inconclusive"
+    many = load_row([write_run(tmp_path / "many", [1, 0] * 200)], range(400))
+    alike = judge_comparison(Comparison(("t/x",), ("t/x",), "SR", 0, 0.02), {"t/x": many})
+    assert alike["verdict"] == "reproduced"
+    assert "at least ± 0.075 by the rule of three" in findings_markdown(
+        [{"id": "z", "claim": "c", "verdict": "inconclusive", "tests": [same]}])
+    b_only = load_row([write_run(tmp_path / "late", [1] * 80)], range(40, 80))
+    apart = judge_comparison(Comparison(("t/a",), ("t/late",), "SR", 1),
+                             {**rows, "t/late": b_only})
+    assert apart["verdict"] == "not run" and apart["reason"] == "no shared episode"
     far = judge_comparison(Comparison(("t/a",), ("t/b",), "SR", 0, 0.02), rows)
     assert far["verdict"] == "contradicted"
     gone = judge_comparison(Comparison(("t/a",), ("t/zzz",), "SR", 1), rows)
@@ -203,3 +220,50 @@ def test_table1_and_table2_rows_appear_in_the_seed_text():
         assert cells in text, name
     assert "F & FT-MRCNN   & 480 & \\ding{51} & 79.9 & 45.8 & 0.892 & 57.2 & 39.7 & 1.714" in text
     assert paper_values()["1"]["F FT-MRCNN 480 aug"]["D-DTS"] == 1.714
+
+
+def test_a_report_before_any_comparable_row_writes_its_pages_without_a_forest(tmp_path):
+    from torchnav.study.report import write_report
+
+    doc = tmp_path / "docs" / "results.md"
+    every = selected_tables("all")
+    write_report(StudySettings(out_root=str(tmp_path / "study")), [load_table("testtime")],
+                 every, doc)
+    text = doc.read_text()
+    assert "**(h) Each test-time strategy helps" in text and "results_forest.png" not in text
+    assert not (tmp_path / "study" / "forest.png").exists()
+    assert (tmp_path / "study" / "testtime" / "table.md").exists()
+
+
+def test_a_study_started_again_runs_only_what_lacks_episodes(tmp_path):
+    from torchnav.study.plan import run_dirs
+    from torchnav.study.status import pending_jobs, wanted_episodes
+
+    table = parse_table("t", {"title": "T", "reference": "h", "rows": {
+        "h": {"eval": ["policy=frontier"]},
+        "rl": {"train": ["experiment=policy_compressed_discrete_vit_type2"],
+               "eval": ["enhance=no_dynamic_goal"]}}})
+    settings = StudySettings(split="val_mini", episodes=2, out_root=str(tmp_path))
+    jobs = study_jobs(settings, [table])
+    assert pending_jobs(settings, [table], jobs) == jobs  # nothing on disk: everything
+    first = sorted(wanted_episodes("val_mini", 2))
+
+    def complete(run, indices=first):
+        run.mkdir(parents=True)
+        (run / "episodes.jsonl").write_text(
+            "".join(json.dumps({"episode_index": i}) + "\n" for i in indices))
+
+    complete(run_dirs(settings, table, table.rows["h"])[0])
+    rl = [*run_dirs(settings, table, table.rows["rl"]),
+          *run_dirs(settings, table, table.rows["rl"], init=True)]
+    for run in rl[:-1]:
+        complete(run)
+    complete(rl[-1], first[:1])  # one untrained-start seed lacks an episode
+    left = pending_jobs(settings, [table], jobs)
+    assert [j.name for j in left] == ["train.policy_compressed_discrete_vit_type2-f2000",
+                                      "init.t.rl.s2"]  # its training: the eval reads it
+    with (rl[-1] / "episodes.jsonl").open("a") as f:
+        f.write(json.dumps({"episode_index": first[1]}) + "\n")
+    assert pending_jobs(settings, [table], jobs) == []  # no training without weights needed
+    status = row_status(settings, table, table.rows["rl"])
+    assert status.state == "done" and status.training.startswith("not on disk")

@@ -6,7 +6,12 @@ sign (+1, -1, or 0 with a margin: an equivalence claim). A comparison's verdict 
 uses the wider of its two intervals (over episodes; resampling houses): ``reproduced``
 when the interval lies on the expected side (inside +-margin for sign 0),
 ``contradicted`` when it lies on the other side (wholly outside the margin),
-``inconclusive`` otherwise, ``not run`` when a row has no results. A finding is
+``inconclusive`` otherwise, ``not run`` when a row has no results (or the rows share no
+episode). For the fraction metrics (SR, SPL and their dynamic twins) the half-width is at
+least the rule of three's ``3 R / n`` (n episodes; R, the largest contrast one episode
+can have: 1 for A - B, 2 for an interaction A + D - B - C): an interval from few
+episodes, or from episodes that all tie (two policies that fail every episode), is
+degenerate, yet with no differing episode in n, up to 3/n of them may differ at 95 %. A finding is
 reproduced when all its comparisons are, contradicted when any is, not run when none
 ran, and inconclusive otherwise.
 
@@ -14,6 +19,8 @@ ran, and inconclusive otherwise.
 ('reproduced', 'contradicted', 'inconclusive')
 >>> verdict(0.0, 0.01, 0, 0.02), verdict(0.1, 0.01, 0, 0.02)
 ('reproduced', 'contradicted')
+>>> rule_of_three(1, 150), rule_of_three(2, 150)  # A - B within +-0.02 needs n > 150
+(0.02, 0.04)
 """
 
 from __future__ import annotations
@@ -26,6 +33,7 @@ from omegaconf import OmegaConf
 from torchnav.study.row_results import METRIC_KEYS, RowData, contrast
 
 FINDINGS = Path(__file__).resolve().parents[2] / "conf" / "study" / "findings.yaml"
+FRACTIONS = ("SR", "SPL", "D-SR", "D-SPL")  # metrics in [0, 1] per episode
 COMPARISON_FIELDS = ("plus", "minus", "metric", "sign", "margin")
 
 
@@ -79,6 +87,12 @@ def load_findings(path: Path = FINDINGS) -> list[Finding]:
     return parse_findings(OmegaConf.to_container(OmegaConf.load(path)))
 
 
+def rule_of_three(largest: float, episodes: int) -> float:
+    """Return the least 95 % half-width of a fraction contrast whose episodes lie within
+    +-``largest``, over ``episodes`` episodes (``3 * largest / episodes``)."""
+    return 3.0 * largest / episodes
+
+
 def verdict(mean: float, half_width: float, sign: int, margin: float = 0.0) -> str:
     """Return the verdict on a contrast of ``mean`` +- ``half_width`` expected to have
     ``sign`` (0: to lie within +-``margin``)."""
@@ -100,8 +114,15 @@ def judge_comparison(c: Comparison, rows: dict[str, RowData]) -> dict:
     if missing:
         return {**line, "verdict": "not run", "missing": missing}
     terms = [(1.0, rows[r]) for r in c.plus] + [(-1.0, rows[r]) for r in c.minus]
-    stats = contrast(terms, METRIC_KEYS[c.metric])
+    try:
+        stats = contrast(terms, METRIC_KEYS[c.metric])
+    except ValueError:  # partial runs that hold disjoint episodes
+        return {**line, "verdict": "not run", "missing": [], "reason": "no shared episode"}
     half = max(stats["ci"], stats.get("ci_house", 0.0))
+    if c.metric in FRACTIONS:
+        stats["ci_floor"] = rule_of_three(max(len(c.plus), len(c.minus)),
+                                          stats["episodes"])
+        half = max(half, stats["ci_floor"])
     return {**line, **stats, "verdict": verdict(stats["mean"], half, c.sign, c.margin)}
 
 
@@ -134,12 +155,16 @@ def findings_markdown(judged: list[dict]) -> str:
         for t in f["tests"]:
             want = {1: "> 0", -1: "< 0", 0: f"within ±{t['margin']:g}"}[t["expected"]]
             if t["verdict"] == "not run":
+                why = t.get("reason") or f"no results for {', '.join(t['missing'])}"
                 lines.append(f"  - {t['metric']} {t['comparison']} (expected {want}): not run "
-                             f"(no results for {', '.join(t['missing'])})")
+                             f"({why})")
                 continue
             house = f", houses ± {t['ci_house']:.3f}" if "ci_house" in t else ""
+            if t.get("ci_floor", 0.0) > max(t["ci"], t.get("ci_house", 0.0)):
+                house += f", at least ± {t['ci_floor']:.3f} by the rule of three"
             lines.append(f"  - {t['metric']} {t['comparison']} = {t['mean']:+.3f} (95 % ± "
                          f"{t['ci']:.3f}{house}; sign test {t['won']}:{t['lost']}, p = "
-                         f"{t['p']}; {t['episodes']} episodes), expected {want}: "
+                         f"{'n/a' if t['p'] is None else t['p']}; {t['episodes']} episodes), "
+                         f"expected {want}: "
                          f"{t['verdict']}")
     return "\n".join(lines)

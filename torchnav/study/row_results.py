@@ -12,6 +12,9 @@ against its negative episodes (:func:`torchnav.eval.paired.sign_test_p`).
 >>> d = contrast([(1, a), (-1, b)], "success")
 >>> round(d["mean"], 3), d["won"], d["lost"], d["p"], d["episodes"]
 (0.333, 1, 0, 1.0, 3)
+>>> seeds = RowData(b.values, b.houses, [[], [], []])  # three runs pooled against none
+>>> contrast([(1, a), (-1, seeds)], "success")["p"] is None
+True
 """
 
 from __future__ import annotations
@@ -81,7 +84,10 @@ def load_row(dirs: Sequence[str | Path], wanted: Collection[int]) -> RowData | N
 def contrast(terms: Sequence[tuple[float, RowData]], key: str) -> dict[str, float]:
     """Return the paired statistics of ``sum(weight * row)`` of metric ``key`` over the
     episodes all rows hold: ``mean``, ``ci``, ``ci_house``, ``won`` / ``lost`` (episodes
-    above / below 0), ``p`` (sign test) and ``episodes``."""
+    above / below 0), ``p`` (sign test) and ``episodes``. ``p`` is None where the rows
+    pool different numbers of runs (an RL row's seeds against a heuristic's one run): a
+    mean of three runs ties less often than one run, so the sign test has no fair null
+    there (the mean and intervals stand)."""
     shared = sorted(set.intersection(*(set(r.values[key]) for _, r in terms)))
     if not shared:
         raise ValueError("the rows share no episode: compare rows of one split")
@@ -91,5 +97,6 @@ def contrast(terms: Sequence[tuple[float, RowData]], key: str) -> dict[str, floa
     out = difference(value, zero, houses if all(i in houses for i in shared) else None)
     won = sum(v > 1e-12 for v in value.values())
     lost = sum(v < -1e-12 for v in value.values())
-    return {**out, "won": won, "lost": lost, "p": sign_test_p(won, lost),
+    fair = len({len(r.runs) for _, r in terms}) == 1
+    return {**out, "won": won, "lost": lost, "p": sign_test_p(won, lost) if fair else None,
             "episodes": len(shared)}

@@ -19,6 +19,7 @@ from torchnav.policy.checkpoint import read_checkpoint
 from torchnav.sim.episode_source import interleaved_order
 from torchnav.sim.episodes import load_split, read_split
 from torchnav.study.plan import (
+    Job,
     StudySettings,
     row_blocker,
     run_dirs,
@@ -70,6 +71,21 @@ def stored_count(run_dir: Path, wanted: Collection[int]) -> int:
     return sum(i in wanted for i in records)
 
 
+def pending_jobs(settings: StudySettings, tables: list[Table], jobs: list[Job]) -> list[Job]:
+    """Return the ``jobs`` (of ``tables``' rows) that still have work: an evaluation whose
+    folder lacks some wanted episode, and a training that one of those reads. A training
+    whose evaluations are all complete is not needed again, even where its weights are
+    gone (a fresh machine holding the records only: its evaluations would refuse a
+    retrained checkpoint anyway)."""
+    splits = {t.name: split_of(settings, t) for t in tables}
+    wanted = {s: wanted_episodes(s, settings.episodes) for s in set(splits.values())}
+    evals = [j for j in jobs if j.recipe == "evaluate"
+             and stored_count(j.out_dir, wanted[splits[j.table]]) < len(wanted[splits[j.table]])]
+    reads = {str(Path(o.split("=", 1)[1]).parent) for j in evals for o in j.overrides
+             if o.startswith("policy.checkpoint=")}
+    return [j for j in jobs if j in evals or (j.recipe == "train_ppo" and str(j.out_dir) in reads)]
+
+
 def training_progress(directory: Path, frames: int) -> tuple[int, int]:
     """Return (iterations done, iterations of a budget of ``frames``) of a training folder
     ((0, 0) before it is started)."""
@@ -78,7 +94,7 @@ def training_progress(directory: Path, frames: int) -> tuple[int, int]:
         return 0, 0
     t = json.loads(cfg_path.read_text())["train"]
     need = math.ceil(frames / (t["num_envs"] * t["horizon"]))
-    done = read_checkpoint(ckpt)["iteration"] if ckpt.exists() else 0
+    done = read_checkpoint(ckpt, mmap=True)["iteration"] if ckpt.exists() else 0
     return done, need
 
 
@@ -93,13 +109,16 @@ def row_status(settings: StudySettings, table: Table, row: Row) -> RowStatus:
     counts = tuple(stored_count(d, wanted) for d in run_dirs(settings, table, row))
     init = tuple(stored_count(d, wanted) for d in run_dirs(settings, table, row, init=True)) \
         if row.is_rl else ()
-    training, trained = "", True
+    training, trained, done, need = "", True, 0, 0
     if row.is_rl:
         done, need = training_progress(train_dir(settings, row, train_frames(settings, table)),
                                        train_frames(settings, table))
         training = f"{done}/{need} iterations" if need else "not started"
         trained = bool(need) and done >= need
-    if all(c == total for c in counts + init) and trained:
+    complete = all(c == total for c in counts + init)
+    if row.is_rl and complete and not need:  # records kept, the policy's weights not
+        training = "not on disk (its evaluations are complete)"
+    if complete and (trained or not need):
         state = "done"
     elif any(counts + init) or (row.is_rl and done):
         state = "partial"

@@ -68,12 +68,20 @@ def table_rows(table: Table, rows: dict[str, RowData], init: dict[str, RowData],
     return out
 
 
-def diff_cell(d: dict | None) -> str:
-    """Return a paired difference (percent points) as ``mean ±ci/ci_house (p ...)``."""
+def diff_cell(d: dict | None, episodes: int | None = None) -> str:
+    """Return a paired difference (percent points) as ``mean ±ci/ci_house (p ...)``, with
+    its episode count where it differs from the row's ``episodes``.
+
+    >>> diff_cell({"mean": 0.1, "ci": 0.05, "p": 0.02, "episodes": 40}, episodes=50)
+    '+10.0 ±5.0 (p 0.02, 40 episodes)'
+    """
     if not d:
         return "-"
     house = f"/{100 * d['ci_house']:.1f}" if d.get("ci_house") is not None else ""
-    return f"{100 * d['mean']:+.1f} ±{100 * d['ci']:.1f}{house} (p {d['p']})"
+    p = "n/a" if d["p"] is None else d["p"]  # None: rows of unequal run counts
+    n = f", {d['episodes']} episodes" if episodes is not None and d["episodes"] != episodes \
+        else ""
+    return f"{100 * d['mean']:+.1f} ±{100 * d['ci']:.1f}{house} (p {p}{n})"
 
 
 def markdown_grid(head: list[str], body: list[list[str]]) -> list[str]:
@@ -93,7 +101,9 @@ def table_markdown(table: Table, rows: list[dict], rule: str) -> str:
              f"{rule}. Cells: ours ±95 % half-width over episodes/resampling houses "
              "[the paper's figure, on Gibson: not this benchmark]; SR, SPL, D-SR, D-SPL in "
              "%, DTS, D-DTS in m. Δ: paired difference over shared episodes, sign-test p; "
-             f"learned ΔSR: trained minus its untrained start. Reference: `{table.reference}`.", ""]
+             "learned ΔSR: trained minus its untrained start. An RL row pools its seeds per "
+             "episode; its episodes are those every seed holds. "
+             f"Reference: `{table.reference}`.", ""]
     body = []
     for r in rows:
         cells = [r["label"], r["state"], str(r.get("episodes", 0))]
@@ -105,8 +115,8 @@ def table_markdown(table: Table, rows: list[dict], rule: str) -> str:
                 p = r[f"paper_{c}"]
                 cells.append("-" + (f" [{p:.{1 if c in PERCENT else 3}f}]" if p is not None
                                     else ""))
-        cells += [diff_cell(r.get("vs_ref_SR")), diff_cell(r.get("vs_ref_SPL")),
-                  diff_cell(r.get("learning_SR"))]
+        n = r.get("episodes")
+        cells += [diff_cell(r.get(k), n) for k in ("vs_ref_SR", "vs_ref_SPL", "learning_SR")]
         body.append(cells)
     lines += markdown_grid(head, body)
     return "\n".join(lines)

@@ -16,8 +16,8 @@ train_frames: null  # PPO budget of RL rows (null: each table's train_frames; th
 rl_seeds: [0, 1, 2]  # seeds of each RL row's evaluations, pooled per episode
 threads: 1  # torch threads per job
 out_root: outputs/study
-results_doc: docs/results.md  # written for the tables' own splits (a split= run writes <root>/results.md)
-readme: README.md  # its study block (between the markers of torchnav/study/readme_block.py) is rewritten for the tables' own splits; null: left alone
+results_doc: docs/results.md  # written for the tables' own splits, uncapped (a split= or episodes= run writes <root>/results.md)
+readme: README.md  # its study block (between the markers of torchnav/study/readme_block.py) is rewritten as results_doc is; null: left alone
 status: false  # true: list each row done / partial / missing with its episode counts; run nothing
 report: false  # true: write the tables, figures and findings from what is on disk; run nothing
 launcher: joblib  # a hydra/launcher option: joblib, or submitit_local / submitit_slurm (pip install hydra-submitit-launcher)
