@@ -198,10 +198,24 @@ def train(args: argparse.Namespace) -> None:
     print_table(table, args.table)
 
 
-def main(argv: list[str] | None = None) -> None:
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def add_data_arguments(p: argparse.ArgumentParser) -> None:
+    """Add the options every detector-training recipe shares: the appearance domains, the
+    rendered frames (train and val counts, size, cache), seed, threads and quality table."""
     p.add_argument("--domain", default="A", choices=["A", "B"], help="train appearance")
     p.add_argument("--val-domain", default="A", choices=["A", "B"])
+    p.add_argument("--frames", type=int, default=1600)
+    p.add_argument("--val-frames", type=int, default=320)
+    p.add_argument("--width", type=int, default=160)
+    p.add_argument("--height", type=int, default=120)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--cache", default="outputs/detector_frames")
+    p.add_argument("--table", default=None, help="append the quality table to this file")
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    add_data_arguments(p)
     p.add_argument("--out", default="outputs/detector_A.pt")
     p.add_argument("--architecture", default="lraspp_mobilenet_v3_large",
                    choices=[*ARCHITECTURES, MASKRCNN])
@@ -210,18 +224,10 @@ def main(argv: list[str] | None = None) -> None:
                         "tensors are loaded")
     p.add_argument("--score-threshold", type=float, default=0.5,
                    help="maskrcnn: detection score kept at evaluation")
-    p.add_argument("--frames", type=int, default=1600)
-    p.add_argument("--val-frames", type=int, default=320)
-    p.add_argument("--width", type=int, default=160)
-    p.add_argument("--height", type=int, default=120)
     p.add_argument("--steps", type=int, default=400)
     p.add_argument("--batch", type=int, default=8)
     p.add_argument("--lr", type=float, default=2e-3)
     p.add_argument("--ckpt-every", type=int, default=50)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--threads", type=int, default=1)
-    p.add_argument("--cache", default="outputs/detector_frames")
-    p.add_argument("--table", default=None, help="append the quality table to this file")
     train(p.parse_args(argv))
 
 

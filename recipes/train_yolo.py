@@ -34,7 +34,13 @@ from pathlib import Path
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from train_detector import cached_frames, evaluate, format_table, print_table  # noqa: E402
+from train_detector import (  # noqa: E402
+    add_data_arguments,
+    cached_frames,
+    evaluate,
+    format_table,
+    print_table,
+)
 
 from torchnav.perception.dataset_export import write_yolo_dataset  # noqa: E402
 from torchnav.sim.camera import Camera  # noqa: E402
@@ -111,24 +117,15 @@ def train(args: argparse.Namespace) -> None:
 
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    add_data_arguments(p)
     p.add_argument("--model", default="yolo11n-seg.yaml", help="ultralytics model yaml")
-    p.add_argument("--domain", default="A", choices=["A", "B"], help="train appearance")
-    p.add_argument("--val-domain", default="A", choices=["A", "B"])
     p.add_argument("--out", default="outputs/yolo11n_seg_A.pt")
-    p.add_argument("--frames", type=int, default=1600)
-    p.add_argument("--val-frames", type=int, default=320)
-    p.add_argument("--width", type=int, default=160)
-    p.add_argument("--height", type=int, default=120)
     p.add_argument("--imgsz", type=int, default=160, help="ultralytics' square train size")
     p.add_argument("--epochs", type=int, default=5)
     p.add_argument("--hours", type=float, default=None,
                    help="wall-clock budget; ends training before --epochs if reached")
     p.add_argument("--batch", type=int, default=16)
     p.add_argument("--score-threshold", type=float, default=0.25)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--threads", type=int, default=1)
-    p.add_argument("--cache", default="outputs/detector_frames")
-    p.add_argument("--table", default=None, help="append the quality table to this file")
     train(p.parse_args(argv))
 
 
