@@ -11,7 +11,11 @@ study resumes:
 Per run folder it copies ``config.json`` and ``episodes.jsonl``; a file is copied only
 where the destination lacks it or holds fewer complete lines (a records file only
 grows), so neither direction loses episodes. Checkpoints (``outputs/detector_*.pt``)
-are copied where the destination lacks them and refused where both differ.
+are copied where the destination lacks them and refused where both differ. ``save``
+also keeps each PPO training's learning curve (``outputs/study/train/<run>/``: its
+``config.json``, ``curve.png`` and logged scalars, where it has logged more iterations
+than the copy), not its weights (a ViT-Base policy is 350 MB): ``restore`` leaves them,
+and an RL row resumes only after its training has run again.
 """
 
 from __future__ import annotations
@@ -24,7 +28,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 PAIRS = {"evals": ("outputs/study/evals", "records/evals"),
-         "checkpoints": ("outputs", "records/checkpoints")}
+         "checkpoints": ("outputs", "records/checkpoints"),
+         "trainings": ("outputs/study/train", "records/trainings")}
 CHECKPOINTS = ("detector_A.pt", "detector_B.pt")
 
 
@@ -64,14 +69,37 @@ def copy_checkpoints(src: Path, dst: Path) -> int:
     return copied
 
 
+def copy_trainings(src: Path, dst: Path) -> int:
+    """Copy each training's config, curve and scalars from ``src`` to ``dst`` where ``src``
+    has logged more iterations; return the files copied."""
+    copied = 0
+    for reward in sorted(src.glob("*/logs/scalars/reward.csv")):
+        run = reward.parents[2].relative_to(src)
+        if complete_lines(reward) <= complete_lines(dst / run / "logs/scalars/reward.csv"):
+            continue
+        files = [src / run / "config.json", src / run / "curve.png",
+                 *sorted((src / run / "logs/scalars").glob("*.csv"))]
+        for a in (f for f in files if f.exists()):
+            b = dst / a.relative_to(src)
+            b.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(a, b)
+            copied += 1
+    return copied
+
+
+COPIES = {"evals": copy_runs, "checkpoints": copy_checkpoints, "trainings": copy_trainings}
+
+
 def main(direction: str) -> None:
     if direction not in ("save", "restore"):
         raise SystemExit(f"direction={direction!r}; allowed: 'save', 'restore'")
     for kind, (outputs, kept) in PAIRS.items():
         src, dst = REPO / outputs, HERE / kept
         if direction == "restore":
+            if kind == "trainings":  # curves only: the weights are not kept
+                continue
             src, dst = dst, src
-        n = (copy_runs if kind == "evals" else copy_checkpoints)(src, dst)
+        n = COPIES[kind](src, dst)
         print(f"{direction} {kind}: {n} files copied to {dst.relative_to(REPO)}")
 
 
