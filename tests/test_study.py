@@ -21,7 +21,7 @@ from torchnav.study.jobs import run_job
 from torchnav.study.launch import check_jobs
 from torchnav.study.paper_values import paper_value, paper_values
 from torchnav.study.plan import Job, StudySettings, study_jobs
-from torchnav.study.row_results import load_row
+from torchnav.study.row_results import contrast, load_row
 from torchnav.study.status import row_status
 from torchnav.study.table_writer import table_rows, write_table
 from torchnav.study.tables import load_table, parse_table, selected_tables, table_names
@@ -136,13 +136,31 @@ def test_table_writer_against_hand_computed_records(tmp_path):
     same_runs = table_rows(table, {"ref": load_row([tmp_path / "ref", tmp_path / "ref"],
                                                    range(4)), "other": other}, {}, {})
     assert same_runs[1]["vs_ref_SR"]["p"] == 0.5  # two-sided sign test of 0 against 2
-    assert d["ci"] == pytest.approx(1.96 * 0.288675 / 2, abs=1e-5)
+    normal = contrast([(1.0, other), (-1.0, ref)], "success")["ci"]
+    assert normal == pytest.approx(1.96 * 0.288675 / 2, abs=1e-5)
+    assert d["ci"] == pytest.approx(3 / 4)  # 4 episodes: the rule of three's floor is wider
     assert r["other"]["learning_SR"]["mean"] == pytest.approx(0.5)
     md = write_table(table, rows, "rule X", tmp_path / "out")
     assert "| other |  | 4 | 50.0 ±" in md and "[66.8]" in md and "-25.0 ±" in md
     assert "(p n/a)" in md
     assert "rule X" in md and (tmp_path / "out" / "table.csv").read_text().count("\n") == 3
 
+
+
+def test_a_row_or_difference_of_tied_episodes_gets_the_rule_of_three_interval(tmp_path):
+    table = parse_table("t", {"title": "T", "paper_table": "A3", "reference": "ref", "rows": {
+        "ref": {"eval": [], "paper": "Default"}, "other": {"eval": [], "paper": "Nearest"}}})
+    ref = load_row([write_run(tmp_path / "ref", [1] * 50)], range(50))  # 50 of 50 succeed
+    other = load_row([write_run(tmp_path / "o", [1] * 50)], range(50))
+    r = {x["row"]: x for x in table_rows(table, {"ref": ref, "other": other}, {}, {})}
+    assert r["ref"]["SR"] == 1.0 and r["ref"]["SR_ci"] == pytest.approx(3 / 50)  # not 0
+    assert r["ref"]["SR_ci_house"] == pytest.approx(3 / 50)
+    assert r["ref"]["DTS_ci"] == 0.0  # metres: no floor
+    assert r["ref"]["SPL_ci"] == pytest.approx(3 / 50)  # SPL 0.5 on every episode
+    d = r["other"]["vs_ref_SR"]
+    assert d["mean"] == 0.0 and d["ci"] == pytest.approx(3 / 50)
+    md = write_table(table, list(r.values()), "rule", tmp_path / "out")
+    assert "| ref |  | 50 | 100.0 ±6.0/6.0 [" in md and "+0.0 ±6.0/6.0" in md
 
 # ------------------------------------------------------------------ the findings judge
 def rows_for_findings(tmp_path: Path) -> dict:

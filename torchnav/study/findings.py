@@ -8,19 +8,14 @@ when the interval lies on the expected side (inside +-margin for sign 0),
 ``contradicted`` when it lies on the other side (wholly outside the margin),
 ``inconclusive`` otherwise, ``not run`` when a row has no results (or the rows share no
 episode). For the fraction metrics (SR, SPL and their dynamic twins) the half-width is at
-least the rule of three's ``3 R / n`` (n episodes; R, the largest contrast one episode
-can have: 1 for A - B, 2 for an interaction A + D - B - C): an interval from few
-episodes, or from episodes that all tie (two policies that fail every episode), is
-degenerate, yet with no differing episode in n, up to 3/n of them may differ at 95 %. A finding is
-reproduced when all its comparisons are, contradicted when any is, not run when none
+least the rule of three's ``3 R / n`` (:func:`~torchnav.study.row_results.rule_of_three`).
+A finding is reproduced when all its comparisons are, contradicted when any is, not run when none
 ran, and inconclusive otherwise.
 
 >>> verdict(0.10, 0.05, 1), verdict(-0.10, 0.05, 1), verdict(0.01, 0.05, 1)
 ('reproduced', 'contradicted', 'inconclusive')
 >>> verdict(0.0, 0.01, 0, 0.02), verdict(0.1, 0.01, 0, 0.02)
 ('reproduced', 'contradicted')
->>> rule_of_three(1, 150), rule_of_three(2, 150)  # A - B within +-0.02 needs n > 150
-(0.02, 0.04)
 """
 
 from __future__ import annotations
@@ -30,10 +25,15 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
-from torchnav.study.row_results import METRIC_KEYS, RowData, contrast
+from torchnav.study.row_results import (
+    FRACTIONS,
+    METRIC_KEYS,
+    RowData,
+    contrast,
+    rule_of_three,
+)
 
 FINDINGS = Path(__file__).resolve().parents[2] / "conf" / "study" / "findings.yaml"
-FRACTIONS = ("SR", "SPL", "D-SR", "D-SPL")  # metrics in [0, 1] per episode
 COMPARISON_FIELDS = ("plus", "minus", "metric", "sign", "margin")
 
 
@@ -85,12 +85,6 @@ def parse_findings(doc: list) -> list[Finding]:
 def load_findings(path: Path = FINDINGS) -> list[Finding]:
     """Return the findings of a spec file."""
     return parse_findings(OmegaConf.to_container(OmegaConf.load(path)))
-
-
-def rule_of_three(largest: float, episodes: int) -> float:
-    """Return the least 95 % half-width of a fraction contrast whose episodes lie within
-    +-``largest``, over ``episodes`` episodes (``3 * largest / episodes``)."""
-    return 3.0 * largest / episodes
 
 
 def verdict(mean: float, half_width: float, sign: int, margin: float = 0.0) -> str:

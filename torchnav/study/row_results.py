@@ -15,6 +15,16 @@ against its negative episodes (:func:`torchnav.eval.paired.sign_test_p`).
 >>> seeds = RowData(b.values, b.houses, [[], [], []])  # three runs pooled against none
 >>> contrast([(1, a), (-1, seeds)], "success")["p"] is None
 True
+
+For the fraction metrics (SR, SPL and their dynamic twins) an interval is never narrower
+than the rule of three's ``3 R / n`` (:func:`rule_of_three`; n episodes, R the largest
+value one episode can take: 1 for a row or A - B, 2 for an interaction A + D - B - C): a
+normal interval from episodes that all tie (a row that succeeds in 50 of 50, two policies
+that fail every episode) is degenerate, yet with no such episode in n, up to 3/n of
+them may differ at 95 %.
+
+>>> rule_of_three(1, 150), rule_of_three(2, 150)  # A - B within +-0.02 needs n > 150
+(0.02, 0.04)
 """
 
 from __future__ import annotations
@@ -31,6 +41,13 @@ from torchnav.eval.paired import difference, sign_test_p
 from torchnav.eval.results_store import stored_records
 
 METRIC_KEYS = {name: key for key, name in METRIC_NAMES.items()}  # "SR" -> "success"
+FRACTIONS = ("SR", "SPL", "D-SR", "D-SPL")  # metrics in [0, 1] per episode
+
+
+def rule_of_three(largest: float, episodes: int) -> float:
+    """Return the least 95 % half-width of a fraction contrast whose episodes lie within
+    +-``largest``, over ``episodes`` episodes (``3 * largest / episodes``)."""
+    return 3.0 * largest / episodes
 
 
 @dataclass(frozen=True)

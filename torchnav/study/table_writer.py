@@ -18,11 +18,10 @@ from pathlib import Path
 
 from torchnav.eval.metrics import METRIC_NAMES
 from torchnav.study.paper_values import paper_value
-from torchnav.study.row_results import RowData, contrast
+from torchnav.study.row_results import FRACTIONS, RowData, contrast, rule_of_three
 from torchnav.study.tables import Table
 
 COLUMNS = tuple(METRIC_NAMES.values())  # SR, SPL, DTS, D-SR, D-SPL, D-DTS
-PERCENT = ("SR", "SPL", "D-SR", "D-SPL")
 
 
 def cell(value: float, ci: float | None, ci_house: float | None, paper: float | None,
@@ -38,10 +37,22 @@ def cell(value: float, ci: float | None, ci_house: float | None, paper: float | 
     return out + (f" [{paper:.{digits}f}]" if paper is not None else "")
 
 
+def floored(half_width: float | None, episodes: int) -> float | None:
+    """Return a fraction's 95 % half-width over ``episodes``, at least the rule of three's
+    (a row's or a difference's: within +-1 per episode).
+
+    >>> floored(0.0, 50), floored(0.2, 50), floored(None, 50)  # 50 of 50 succeed: not +-0
+    (0.06, 0.2, None)
+    """
+    return None if half_width is None else max(half_width, rule_of_three(1, episodes))
+
+
 def _paired(terms, key: str) -> dict:
     d = contrast(terms, key)
-    return {"mean": d["mean"], "ci": d["ci"], "ci_house": d.get("ci_house"), "p": d["p"],
-            "won": d["won"], "lost": d["lost"], "episodes": d["episodes"]}
+    n = d["episodes"]
+    return {"mean": d["mean"], "ci": floored(d["ci"], n),
+            "ci_house": floored(d.get("ci_house"), n), "p": d["p"],
+            "won": d["won"], "lost": d["lost"], "episodes": n}
 
 
 def table_rows(table: Table, rows: dict[str, RowData], init: dict[str, RowData],
@@ -57,6 +68,10 @@ def table_rows(table: Table, rows: dict[str, RowData], init: dict[str, RowData],
         if data is not None:
             r["episodes"] = len(data.episodes)
             r.update(data.summary())
+            for c in FRACTIONS:
+                for k in (f"{c}_ci", f"{c}_ci_house"):
+                    if k in r:
+                        r[k] = floored(r[k], r["episodes"])
             ref = rows.get(r["reference"])
             if ref is not None and row.name != r["reference"]:
                 for c in ("SR", "SPL"):
@@ -100,7 +115,8 @@ def table_markdown(table: Table, rows: list[dict], rule: str) -> str:
     lines = [f"### {table.title}", "",
              f"{rule}. Cells: ours ±95 % half-width over episodes/resampling houses "
              "[the paper's figure, on Gibson: not this benchmark]; SR, SPL, D-SR, D-SPL in "
-             "%, DTS, D-DTS in m. Δ: paired difference over shared episodes, sign-test p; "
+             "%, DTS, D-DTS in m; a percent half-width is at least the rule of three's 3/n "
+             "(n episodes). Δ: paired difference over shared episodes, sign-test p; "
              "learned ΔSR: trained minus its untrained start. An RL row pools its seeds per "
              "episode; its episodes are those every seed holds. "
              f"Reference: `{table.reference}`.", ""]
@@ -110,10 +126,10 @@ def table_markdown(table: Table, rows: list[dict], rule: str) -> str:
         for c in COLUMNS:
             if c in r:
                 cells.append(cell(r[c], r.get(f"{c}_ci"), r.get(f"{c}_ci_house"),
-                                  r[f"paper_{c}"], c in PERCENT))
+                                  r[f"paper_{c}"], c in FRACTIONS))
             else:
                 p = r[f"paper_{c}"]
-                cells.append("-" + (f" [{p:.{1 if c in PERCENT else 3}f}]" if p is not None
+                cells.append("-" + (f" [{p:.{1 if c in FRACTIONS else 3}f}]" if p is not None
                                     else ""))
         n = r.get("episodes")
         cells += [diff_cell(r.get(k), n) for k in ("vs_ref_SR", "vs_ref_SPL", "learning_SR")]
