@@ -253,6 +253,33 @@ def test_a_report_before_any_comparable_row_writes_its_pages_without_a_forest(tm
     assert (tmp_path / "study" / "testtime" / "table.md").exists()
 
 
+
+def test_rows_with_a_dose_are_drawn_as_a_curve_in_the_results(tmp_path):
+    from torchnav.study.dose_response import dose_curves
+    from torchnav.study.plan import run_dirs
+    from torchnav.study.report import table_data, write_report
+
+    table = parse_table("d", {"title": "D", "reference": "gt", "dose_axis": "miss rate",
+                              "rows": {
+        "gt": {"eval": ["detector=gt"]},
+        **{name: {"eval": ["detector=noisy", f"+detector.options.noise.miss_rate={x}"],
+                  "dose": ["Corner", x]}
+           for name, x in (("lo", 0.05), ("hi", 0.4), ("mid", 0.2))}}})
+    settings = StudySettings(split="val_mini", out_root=str(tmp_path / "study"))
+    for name, success in (("gt", [1] * 10), ("lo", [1] * 8 + [0] * 2), ("hi", [1, 0] * 5)):
+        write_run(run_dirs(settings, table, table.rows[name])[0], success)
+    doc = tmp_path / "docs" / "results.md"
+    write_report(settings, [table], [table], doc)  # mid has not run: no point of its own
+    assert (tmp_path / "study_val_mini" / "d" / "dose_response.png").exists()
+    assert "![Dose-response of D](results_dose_d.png)" in doc.read_text()
+    assert (tmp_path / "docs" / "results_dose_d.png").stat().st_size > 1000
+    entries = table_rows(table, *table_data(settings, table), {})
+    curve = dose_curves(entries, {n: r.dose for n, r in table.rows.items() if r.dose})
+    assert [(x, r["SR"]) for x, r in curve["Corner"]] == [(0.05, 0.8), (0.4, 0.5)]
+    with pytest.raises(ValueError, match="dose must be"):
+        parse_table("d", {"reference": "a", "dose_axis": "m",
+                          "rows": {"a": {"eval": [], "dose": [0.1]}}})
+
 def test_a_study_started_again_runs_only_what_lacks_episodes(tmp_path):
     from torchnav.study.plan import run_dirs
     from torchnav.study.status import pending_jobs, wanted_episodes

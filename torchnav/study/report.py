@@ -4,9 +4,9 @@ its run folders hold (rows without results show as such; nothing is recomputed).
 Per table, under its folder (:func:`~torchnav.study.plan.table_dir`): ``table.{md,csv,json}``,
 ``failures.{md,json}`` (outcome and funnel counts per row), ``sankey_<row>.{html,png}``
 (reference row -> row), ``funnel_<row>.{html,png}`` (goal seen? -> reached? -> stopped
-right?) and ``forest.png``; under the study's root: ``findings.{md,json}`` and
-``forest.png`` (every table). ``results.md`` gathers them (``docs/results.md`` for the
-tables' own splits).
+right?), ``forest.png`` and, where its rows carry a dose, ``dose_response.png``; under
+the study's root: ``findings.{md,json}`` and ``forest.png`` (every table).
+``results.md`` gathers them (``docs/results.md`` for the tables' own splits).
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ import json
 import shutil
 from pathlib import Path
 
+from torchnav.study.dose_response import dose_plot
 from torchnav.study.findings import findings_markdown, judge_findings, load_findings
 from torchnav.study.forest_plot import forest_entries, forest_plot
 from torchnav.study.nested_compose import nested_config
@@ -211,6 +212,7 @@ def write_table_report(settings: StudySettings, table: Table) -> tuple[list[dict
     if rows:
         md += "\n\n" + write_failure_analysis(table, rows, out)
     forest_plot(forest_entries(entries), out / "forest.png")
+    dose_plot(table, entries, out / "dose_response.png")
     return entries, md, rows
 
 
@@ -235,19 +237,25 @@ def write_report(settings: StudySettings, tables: list[Table], all_tables: list[
     (root / "findings.md").write_text(fmd + "\n")
     (root / "findings.json").write_text(json.dumps(judged, indent=1))
     forest = forest_plot(forest_entries(every), root / "forest.png")  # every table's rows
-    parts = []
+    parts, doses = [], {}
     for table in all_tables:
         out = table_dir(settings, table)
         parts += [(out / f).read_text().strip() for f in ("table.md", "failures.md")
                   if (out / f).exists()]
+        if (out / "dose_response.png").exists():
+            doses[f"results_dose_{table.name}.png"] = out / "dose_response.png"
+            parts.append(f"![Dose-response of {table.title}](results_dose_{table.name}.png)")
     figures = (f"Figures: `{root}/forest.png` (every table's paired SR / SPL differences), "
-               f"and per table `{root}/<table>/forest.png`, `sankey_<row>.html` / `.png` "
+               f"and per table `{root}/<table>/forest.png`, `dose_response.png` (a table whose "
+               "rows carry a dose), `sankey_<row>.html` / `.png` "
                "(the reference row's episode outcomes -> the row's), `funnel_<row>.html` / "
                "`.png` (goal seen? -> reached? -> stopped right?; PNGs drawn with "
                "matplotlib), `failures.md`.")
     doc = "\n\n".join(["## Findings, judged", fmd, figures, "## Tables", *parts])
     if results_doc is not None:
         results_doc.parent.mkdir(parents=True, exist_ok=True)
+        for name, png in doses.items():
+            shutil.copyfile(png, results_doc.parent / name)
         if forest is not None:  # none until some row has its reference's episodes
             shutil.copyfile(forest, results_doc.parent / "results_forest.png")
             doc = doc.replace("## Tables", "![Paired SR and SPL differences of every table's "

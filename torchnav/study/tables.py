@@ -2,12 +2,15 @@
 
 A table file holds ``title``, ``paper_table`` (its key in ``conf/study/paper_values.yaml``),
 ``reference`` (the row every other row is compared with), optionally ``split`` (a split
-the table always runs on, e.g. ``multifloor_val``) and ``train_frames`` (the PPO budget
-of its RL rows), and ``rows``: name -> row. A row holds ``eval`` (overrides of
+the table always runs on, e.g. ``multifloor_val``), ``train_frames`` (the PPO budget
+of its RL rows) and ``dose_axis`` (what the ``dose`` of its rows measures), and ``rows``:
+name -> row. A row holds ``eval`` (overrides of
 ``recipes/evaluate.py``) and, for a trained policy, ``train`` (overrides of
 ``recipes/train_ppo.py``); optionally ``label``, ``paper`` (its row in the paper's
 table), ``vs`` (another reference row), ``needs`` (files it needs, e.g. a detector
-checkpoint) and ``blocked`` (why it cannot run yet). A user adds a row by adding an entry.
+checkpoint), ``blocked`` (why it cannot run yet) and ``dose`` (``[curve, x]``: the row is
+the point at ``x`` of a dose-response curve, e.g. ``[Corner, 0.2]`` for a miss rate of
+0.2). A user adds a row by adding an entry.
 
 >>> t = load_table("frontier")
 >>> t.reference, list(t.rows)[:2], t.rows["nearest"].eval[0]
@@ -27,8 +30,9 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 TABLE_DIR = Path(__file__).resolve().parents[2] / "conf" / "study" / "table"
-TABLE_FIELDS = ("title", "paper_table", "reference", "split", "train_frames", "rows")
-ROW_FIELDS = ("label", "paper", "eval", "train", "vs", "needs", "blocked")
+TABLE_FIELDS = ("title", "paper_table", "reference", "split", "train_frames", "dose_axis",
+                "rows")
+ROW_FIELDS = ("label", "paper", "eval", "train", "vs", "needs", "blocked", "dose")
 
 
 @dataclass(frozen=True)
@@ -43,6 +47,7 @@ class Row:
     vs: str | None = None
     needs: tuple[str, ...] = ()
     blocked: str | None = None
+    dose: tuple[str, float] | None = None  # (curve, x) of a dose-response figure
 
     @property
     def is_rl(self) -> bool:
@@ -61,6 +66,7 @@ class Table:
     rows: dict[str, Row]
     split: str | None = None
     train_frames: int = 2000
+    dose_axis: str | None = None
 
     def reference_of(self, row: Row) -> str:
         """Return the name of the row ``row`` is compared with."""
@@ -84,6 +90,19 @@ def _strings(where: str, value: object) -> tuple[str, ...]:
     return tuple(value)
 
 
+def _dose(where: str, value: object, axis: object) -> tuple[str, float] | None:
+    if value is None:
+        return None
+    if not (isinstance(value, list) and len(value) == 2 and isinstance(value[0], str)
+            and isinstance(value[1], int | float) and not isinstance(value[1], bool)):
+        raise ValueError(f"{where}: dose must be [curve name, x], e.g. [Corner, 0.2]; got "
+                         f"{value!r}")
+    if not isinstance(axis, str):
+        raise ValueError(f"{where}: a row with dose needs the table's dose_axis (what x "
+                         "measures), e.g. dose_axis: miss rate")
+    return value[0], float(value[1])
+
+
 def parse_table(name: str, doc: dict) -> Table:
     """Return the :class:`Table` of a table file's content (a dict), checking its fields."""
     _unknown(f"table {name}", list(doc), TABLE_FIELDS)
@@ -97,7 +116,8 @@ def parse_table(name: str, doc: dict) -> Table:
             row_name, _strings(f"{where}: eval", r["eval"]),
             None if r.get("train") is None else _strings(f"{where}: train", r["train"]),
             r.get("label") or row_name, r.get("paper"), r.get("vs"),
-            _strings(f"{where}: needs", r.get("needs") or []), r.get("blocked"))
+            _strings(f"{where}: needs", r.get("needs") or []), r.get("blocked"),
+            _dose(where, r.get("dose"), doc.get("dose_axis")))
     if not rows:
         raise ValueError(f"table {name}: no rows")
     reference = doc.get("reference")
@@ -107,7 +127,7 @@ def parse_table(name: str, doc: dict) -> Table:
             raise ValueError(f"table {name}, row {row.name}: reference row {ref!r} is not a "
                              f"row; rows: {list(rows)}")
     return Table(name, doc.get("title", name), doc.get("paper_table"), reference, rows,
-                 doc.get("split"), int(doc.get("train_frames", 2000)))
+                 doc.get("split"), int(doc.get("train_frames", 2000)), doc.get("dose_axis"))
 
 
 def load_table(name: str, directory: Path = TABLE_DIR) -> Table:

@@ -15,6 +15,7 @@
 title: "Table 1: perception (detector x map size x augmentation)"
 paper_table: "1"
 reference: c_gt_480_aug
+dose_axis: "noisy detector's instance miss rate (its other error rates at their defaults)"
 rows:
   c_gt_480_aug:
     label: "C gt 480 aug."
@@ -27,15 +28,19 @@ rows:
     eval: [policy=corner, detector=gt, mapping=m480, mapping.augment=false]
   c_noisy_480_aug:
     label: "C noisy (default rates) 480 aug."
+    dose: [Corner, 0.1]
     eval: [policy=corner, detector=noisy, mapping=m480, mapping.augment=true]
   c_noisy_miss005_480_aug:
     label: "C noisy miss 0.05 480 aug."
+    dose: [Corner, 0.05]
     eval: [policy=corner, detector=noisy, +detector.options.noise.miss_rate=0.05, mapping=m480, mapping.augment=true]
   c_noisy_miss02_480_aug:
     label: "C noisy miss 0.2 480 aug."
+    dose: [Corner, 0.2]
     eval: [policy=corner, detector=noisy, +detector.options.noise.miss_rate=0.2, mapping=m480, mapping.augment=true]
   c_noisy_miss04_480_aug:
     label: "C noisy miss 0.4 480 aug."
+    dose: [Corner, 0.4]
     eval: [policy=corner, detector=noisy, +detector.options.noise.miss_rate=0.4, mapping=m480, mapping.augment=true]
   c_noisy_like_a_480_aug:
     label: "C noisy at learned A's measured rates 480 aug."
@@ -94,18 +99,22 @@ rows:
     vs: f_gt_480_aug
   f_noisy_480_aug:
     label: "F noisy (default rates) 480 aug."
+    dose: [Frontier, 0.1]
     eval: [policy=frontier, detector=noisy, mapping=m480, mapping.augment=true]
     vs: f_gt_480_aug
   f_noisy_miss005_480_aug:
     label: "F noisy miss 0.05 480 aug."
+    dose: [Frontier, 0.05]
     eval: [policy=frontier, detector=noisy, +detector.options.noise.miss_rate=0.05, mapping=m480, mapping.augment=true]
     vs: f_gt_480_aug
   f_noisy_miss02_480_aug:
     label: "F noisy miss 0.2 480 aug."
+    dose: [Frontier, 0.2]
     eval: [policy=frontier, detector=noisy, +detector.options.noise.miss_rate=0.2, mapping=m480, mapping.augment=true]
     vs: f_gt_480_aug
   f_noisy_miss04_480_aug:
     label: "F noisy miss 0.4 480 aug."
+    dose: [Frontier, 0.4]
     eval: [policy=frontier, detector=noisy, +detector.options.noise.miss_rate=0.4, mapping=m480, mapping.augment=true]
     vs: f_gt_480_aug
   f_noisy_like_a_480_aug:
