@@ -4,6 +4,7 @@ tests/test_study_failures.py)."""
 
 import json
 import re
+import shutil
 from pathlib import Path
 
 import pytest
@@ -146,7 +147,6 @@ def test_table_writer_against_hand_computed_records(tmp_path):
     assert "rule X" in md and (tmp_path / "out" / "table.csv").read_text().count("\n") == 3
 
 
-
 def test_a_row_or_difference_of_tied_episodes_gets_the_rule_of_three_interval(tmp_path):
     table = parse_table("t", {"title": "T", "paper_table": "A3", "reference": "ref", "rows": {
         "ref": {"eval": [], "paper": "Default"}, "other": {"eval": [], "paper": "Nearest"}}})
@@ -253,7 +253,6 @@ def test_a_report_before_any_comparable_row_writes_its_pages_without_a_forest(tm
     assert (tmp_path / "study" / "testtime" / "table.md").exists()
 
 
-
 def test_rows_with_a_dose_are_drawn_as_a_curve_in_the_results(tmp_path):
     from torchnav.study.dose_response import dose_curves
     from torchnav.study.plan import run_dirs
@@ -279,6 +278,16 @@ def test_rows_with_a_dose_are_drawn_as_a_curve_in_the_results(tmp_path):
     with pytest.raises(ValueError, match="dose must be"):
         parse_table("d", {"reference": "a", "dose_axis": "m",
                           "rows": {"a": {"eval": [], "dose": [0.1]}}})
+    with pytest.raises(ValueError, match="needs the table's dose_axis"):
+        parse_table("d", {"reference": "a", "rows": {"a": {"eval": [], "dose": ["C", 0.1]}}})
+    shutil.rmtree(run_dirs(settings, table, table.rows["gt"])[0])  # no reference line
+    write_report(settings, [table], [table], doc)
+    assert "![Dose-response of D](results_dose_d.png)" in doc.read_text()
+    for name in ("lo", "hi"):  # their records gone: no point left, and no stale figure
+        shutil.rmtree(run_dirs(settings, table, table.rows[name])[0])
+    write_report(settings, [table], [table], doc)
+    assert not (tmp_path / "study_val_mini" / "d" / "dose_response.png").exists()
+    assert "results_dose_d.png" not in doc.read_text()
 
 def test_a_study_started_again_runs_only_what_lacks_episodes(tmp_path):
     from torchnav.study.plan import run_dirs

@@ -18,7 +18,13 @@ from pathlib import Path
 
 from torchnav.eval.metrics import METRIC_NAMES
 from torchnav.study.paper_values import paper_value
-from torchnav.study.row_results import FRACTIONS, RowData, contrast, rule_of_three
+from torchnav.study.row_results import (
+    FRACTIONS,
+    METRIC_KEYS,
+    RowData,
+    contrast,
+    rule_of_three,
+)
 from torchnav.study.tables import Table
 
 COLUMNS = tuple(METRIC_NAMES.values())  # SR, SPL, DTS, D-SR, D-SPL, D-DTS
@@ -47,12 +53,14 @@ def floored(half_width: float | None, episodes: int) -> float | None:
     return None if half_width is None else max(half_width, rule_of_three(1, episodes))
 
 
-def _paired(terms, key: str) -> dict:
-    d = contrast(terms, key)
+def _paired(terms, metric: str) -> dict:
+    d = contrast(terms, METRIC_KEYS[metric])
     n = d["episodes"]
-    return {"mean": d["mean"], "ci": floored(d["ci"], n),
-            "ci_house": floored(d.get("ci_house"), n), "p": d["p"],
-            "won": d["won"], "lost": d["lost"], "episodes": n}
+    ci, house = d["ci"], d.get("ci_house")
+    if metric in FRACTIONS:
+        ci, house = floored(ci, n), floored(house, n)
+    return {"mean": d["mean"], "ci": ci, "ci_house": house, "ci_floor": rule_of_three(1, n),
+            "p": d["p"], "won": d["won"], "lost": d["lost"], "episodes": n}
 
 
 def table_rows(table: Table, rows: dict[str, RowData], init: dict[str, RowData],
@@ -68,6 +76,7 @@ def table_rows(table: Table, rows: dict[str, RowData], init: dict[str, RowData],
         if data is not None:
             r["episodes"] = len(data.episodes)
             r.update(data.summary())
+            r["ci_floor"] = rule_of_three(1, r["episodes"])  # of the percent cells
             for c in FRACTIONS:
                 for k in (f"{c}_ci", f"{c}_ci_house"):
                     if k in r:
@@ -75,10 +84,9 @@ def table_rows(table: Table, rows: dict[str, RowData], init: dict[str, RowData],
             ref = rows.get(r["reference"])
             if ref is not None and row.name != r["reference"]:
                 for c in ("SR", "SPL"):
-                    key = {"SR": "success", "SPL": "spl"}[c]
-                    r[f"vs_ref_{c}"] = _paired([(1.0, data), (-1.0, ref)], key)
+                    r[f"vs_ref_{c}"] = _paired([(1.0, data), (-1.0, ref)], c)
             if row.name in init:
-                r["learning_SR"] = _paired([(1.0, data), (-1.0, init[row.name])], "success")
+                r["learning_SR"] = _paired([(1.0, data), (-1.0, init[row.name])], "SR")
         out.append(r)
     return out
 
