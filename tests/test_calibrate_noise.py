@@ -41,5 +41,11 @@ def test_writes_a_noisy_config_of_the_measured_rates(tmp_path, capsys):
     assert dict(map(tuple, noise["category_miss_rate"]))["bed"] == round(1 - bed_seen, 4)
     NoisyDetector(noise)  # the config builds the detector it names
     assert "bed" in table.read_text() and "wrote" in capsys.readouterr().out
+    blank = tmp_path / "sure.yaml"  # threshold 1: no pixel is that sure, the bed is missed
+    cn.main(["--checkpoint", str(ckpt), "--out", str(blank), "--frames", "6", "--width", "32",
+             "--height", "24", "--cache", str(cache), "--score-threshold", "1.0"])
+    assert "score_threshold 1.0" in blank.read_text().splitlines()[1]
+    sure = OmegaConf.to_container(OmegaConf.load(blank).options.noise)
+    assert dict(map(tuple, sure["category_miss_rate"]))["bed"] == 1.0
     with pytest.raises(SystemExit, match="must be a .yaml"):
         cn.main(["--checkpoint", str(ckpt), "--out", str(tmp_path / "x.txt")])

@@ -47,6 +47,20 @@ def test_learned_output_format_and_manifest(learned_ckpt):
     assert det.manifest["appearance_domain"] == "B" and det.manifest["categories"] == list(LABELS)
 
 
+
+def test_learned_score_threshold_blanks_unsure_pixels_to_background(learned_ckpt):
+    rgb = torch.randint(0, 256, (2, 12, 16, 3), dtype=torch.uint8)
+    plain = make_detector("learned", checkpoint=learned_ckpt)
+    prob, label = plain.logits(rgb).softmax(1).max(1)  # the reference: per-pixel confidence
+    cut = float(prob.median())  # half the pixels fall below it
+    sure = make_detector("learned", checkpoint=learned_ckpt, score_threshold=cut)
+    assert torch.equal(plain(rgb), label)  # 0 (the default): every argmax kept
+    out = sure(rgb)
+    assert torch.equal(out, torch.where(prob >= cut, label, BACKGROUND))
+    assert 0 < int((out != label).sum()) < label.numel()  # some blanked, not all
+    with pytest.raises(ValueError, match="score_threshold=1.5 must lie in"):
+        LearnedDetector(learned_ckpt, score_threshold=1.5)
+
 @pytest.mark.parametrize("field,value", [("architecture", "fcn_resnet50"),
                                          ("categories", list(LABELS[::-1]))])
 def test_learned_manifest_mismatch_names_the_field(tmp_path, field, value):

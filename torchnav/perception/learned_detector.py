@@ -27,7 +27,7 @@ from torch import nn
 from torchvision.models import segmentation
 
 from torchnav import keys
-from torchnav.categories import CATEGORIES
+from torchnav.categories import BACKGROUND, CATEGORIES
 from torchnav.perception.detector import Detector
 
 LABELS: tuple[str, ...] = (*CATEGORIES, "other", "background")
@@ -89,6 +89,10 @@ class LearnedDetector(Detector):
             module doc); its manifest must name ``architecture`` and :data:`LABELS`.
         architecture: one of :data:`ARCHITECTURES`.
         device: device the network is loaded onto (inputs must be on it).
+        score_threshold: a pixel keeps its argmax label where that label's softmax
+            probability is at least this, and is background otherwise (the per-pixel
+            analogue of Mask R-CNN's and YOLO's detection score threshold); 0, the
+            default, keeps every argmax.
 
     Examples:
         >>> import tempfile, os
@@ -102,8 +106,11 @@ class LearnedDetector(Detector):
     in_keys = (keys.RGB,)
 
     def __init__(self, checkpoint: str | Path, architecture: str = "lraspp_mobilenet_v3_large",
-                 device: str = "cpu"):
+                 device: str = "cpu", score_threshold: float = 0.0):
         super().__init__()
+        if not 0.0 <= score_threshold <= 1.0:
+            raise ValueError(f"score_threshold={score_threshold} must lie in [0, 1]")
+        self.score_threshold = score_threshold
         ckpt = torch.load(checkpoint, map_location=device, weights_only=True)
         check_manifest(ckpt["manifest"], architecture)
         self.manifest = ckpt["manifest"]
@@ -124,4 +131,8 @@ class LearnedDetector(Detector):
         return out
 
     def forward(self, rgb: torch.Tensor) -> torch.Tensor:
-        return self.logits(rgb).argmax(1)
+        scores = self.logits(rgb)
+        if self.score_threshold <= 0.0:
+            return scores.argmax(1)
+        prob, label = scores.softmax(1).max(1)
+        return label.masked_fill(prob < self.score_threshold, BACKGROUND)
