@@ -6,7 +6,9 @@
 # fine-tuned (outputs/maskrcnn_A.pt) or COCO checkpoint (outputs/maskrcnn_coco.pt); the
 # noisy error model at its default rates, at several miss rates (the dose-response; no
 # anchor in the paper) and at the rates measured for the learned detectors
-# (recipes/calibrate_noise.py writes conf/stages/detector/noisy_like_learned_{a,b}.yaml).
+# (recipes/calibrate_noise.py writes conf/stages/detector/noisy_like_learned_{a,b}.yaml);
+# learned A with a per-pixel score threshold of 0.5 (compared with learned A without one:
+# do fewer, surer detections stop fewer episodes at a false positive?).
 # YOLO11n-seg trained in-domain (recipes/train_yolo.py, outputs/yolo11n_seg_A.pt); RedNet
 # and RF-DETR have no row (RF-DETR's training does not fit this CPU: docs/detectors.md).
 # Rows whose checkpoint is missing show as such in `status=true` and are skipped.
@@ -70,6 +72,11 @@ rows:
     paper: C MRCNN 480 aug
     eval: [policy=corner, detector=learned, detector.options.checkpoint=outputs/detector_B.pt, mapping=m480, mapping.augment=true]
     needs: [outputs/detector_B.pt]
+  c_learned_a_t05_480_aug:
+    label: "C learned A, pixel score >= 0.5, 480 aug."
+    eval: [policy=corner, detector=learned, detector.options.checkpoint=outputs/detector_A.pt, +detector.options.score_threshold=0.5, mapping=m480, mapping.augment=true]
+    vs: c_learned_a_480_aug
+    needs: [outputs/detector_A.pt]
   c_yolo_a_480_aug:
     label: "C YOLO11n-seg trained on A 480 aug."
     paper: C FT-MRCNN 480 aug
@@ -151,6 +158,11 @@ rows:
     eval: [policy=frontier, detector=learned, detector.options.checkpoint=outputs/detector_B.pt, mapping=m480, mapping.augment=true]
     vs: f_gt_480_aug
     needs: [outputs/detector_B.pt]
+  f_learned_a_t05_480_aug:
+    label: "F learned A, pixel score >= 0.5, 480 aug."
+    eval: [policy=frontier, detector=learned, detector.options.checkpoint=outputs/detector_A.pt, +detector.options.score_threshold=0.5, mapping=m480, mapping.augment=true]
+    vs: f_learned_a_480_aug
+    needs: [outputs/detector_A.pt]
   f_yolo_a_480_aug:
     label: "F YOLO11n-seg trained on A 480 aug."
     paper: F FT-MRCNN 480 aug
