@@ -30,7 +30,7 @@ REPO = HERE.parents[1]
 PAIRS = {"evals": ("outputs/study/evals", "records/evals"),
          "checkpoints": ("outputs", "records/checkpoints"),
          "trainings": ("outputs/study/train", "records/trainings")}
-CHECKPOINTS = ("detector_A.pt", "detector_B.pt")
+CHECKPOINTS = ("detector_A.pt", "detector_B.pt", "yolo11n_seg_A.pt")
 
 
 def complete_lines(path: Path) -> int:
