@@ -162,6 +162,17 @@ def test_a_row_or_difference_of_tied_episodes_gets_the_rule_of_three_interval(tm
     md = write_table(table, list(r.values()), "rule", tmp_path / "out")
     assert "| ref |  | 50 | 100.0 ±6.0/6.0 [" in md and "+0.0 ±6.0/6.0" in md
 
+
+def test_a_row_sharing_no_episode_with_its_reference_is_written_as_such(tmp_path):
+    table = parse_table("t", {"title": "T", "paper_table": "A3", "reference": "ref", "rows": {
+        "ref": {"eval": [], "paper": "Default"}, "other": {"eval": [], "paper": "Nearest"}}})
+    ref = load_row([write_run(tmp_path / "ref", [1, 0])], range(2))
+    other = load_row([write_run(tmp_path / "o", [1, 1, 0, 1])], range(2, 4))  # episodes 2, 3
+    r = {x["row"]: x for x in table_rows(table, {"ref": ref, "other": other}, {}, {})}
+    assert r["other"]["SR"] == pytest.approx(0.5) and r["other"]["vs_ref_SR"] == {"episodes": 0}
+    md = write_table(table, list(r.values()), "rule", tmp_path / "out")
+    assert md.count("no shared episode") == 2  # its SR and SPL differences
+
 # ------------------------------------------------------------------ the findings judge
 def rows_for_findings(tmp_path: Path) -> dict:
     a = [1] * 40

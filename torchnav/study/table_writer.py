@@ -54,7 +54,10 @@ def floored(half_width: float | None, episodes: int) -> float | None:
 
 
 def _paired(terms, metric: str) -> dict:
-    d = contrast(terms, METRIC_KEYS[metric])
+    try:
+        d = contrast(terms, METRIC_KEYS[metric])
+    except ValueError:  # rows of different splits or disjoint capped runs
+        return {"episodes": 0}
     n = d["episodes"]
     ci, house = d["ci"], d.get("ci_house")
     if metric in FRACTIONS:
@@ -97,9 +100,13 @@ def diff_cell(d: dict | None, episodes: int | None = None) -> str:
 
     >>> diff_cell({"mean": 0.1, "ci": 0.05, "p": 0.02, "episodes": 40}, episodes=50)
     '+10.0 ±5.0 (p 0.02, 40 episodes)'
+    >>> diff_cell({"episodes": 0})  # the two rows hold no episode in common
+    'no shared episode'
     """
     if not d:
         return "-"
+    if not d["episodes"]:
+        return "no shared episode"
     house = f"/{100 * d['ci_house']:.1f}" if d.get("ci_house") is not None else ""
     p = "n/a" if d["p"] is None else d["p"]  # None: rows of unequal run counts
     n = f", {d['episodes']} episodes" if episodes is not None and d["episodes"] != episodes \
