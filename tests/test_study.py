@@ -269,14 +269,18 @@ def test_rows_with_a_dose_are_drawn_as_a_curve_in_the_results(tmp_path):
     from torchnav.study.plan import run_dirs
     from torchnav.study.report import table_data, write_report
 
-    table = parse_table("d", {"title": "D", "reference": "gt", "dose_axis": "miss rate",
+    table = parse_table("d", {"title": "D", "reference": "gt",
+                              "dose_axes": {"miss": "miss rate", "fp": "false positives"},
                               "rows": {
         "gt": {"eval": ["detector=gt"]},
         **{name: {"eval": ["detector=noisy", f"+detector.options.noise.miss_rate={x}"],
-                  "dose": ["Corner", x]}
-           for name, x in (("lo", 0.05), ("hi", 0.4), ("mid", 0.2))}}})
+                  "dose": ["miss", "Corner", x]}
+           for name, x in (("lo", 0.05), ("hi", 0.4), ("mid", 0.2))},
+        "fp": {"eval": ["detector=noisy", "+detector.options.noise.false_positive_rate=0.3"],
+               "dose": ["fp", "Corner", 0.3]}}})
     settings = StudySettings(split="val_mini", out_root=str(tmp_path / "study"))
-    for name, success in (("gt", [1] * 10), ("lo", [1] * 8 + [0] * 2), ("hi", [1, 0] * 5)):
+    for name, success in (("gt", [1] * 10), ("lo", [1] * 8 + [0] * 2), ("hi", [1, 0] * 5),
+                          ("fp", [1] * 3 + [0] * 7)):
         write_run(run_dirs(settings, table, table.rows[name])[0], success)
     doc = tmp_path / "docs" / "results.md"
     write_report(settings, [table], [table], doc)  # mid has not run: no point of its own
@@ -284,17 +288,25 @@ def test_rows_with_a_dose_are_drawn_as_a_curve_in_the_results(tmp_path):
     assert "![Dose-response of D](results_dose_d.png)" in doc.read_text()
     assert (tmp_path / "docs" / "results_dose_d.png").stat().st_size > 1000
     entries = table_rows(table, *table_data(settings, table), {})
-    curve = dose_curves(entries, {n: r.dose for n, r in table.rows.items() if r.dose})
-    assert [(x, r["SR"]) for x, r in curve["Corner"]] == [(0.05, 0.8), (0.4, 0.5)]
+    curves = dose_curves(entries, {n: r.dose for n, r in table.rows.items()})
+    assert [(x, r["SR"]) for x, r in curves["miss"]["Corner"]] == [(0.05, 0.8), (0.4, 0.5)]
+    assert [(x, r["SR"]) for x, r in curves["fp"]["Corner"]] == [(0.3, 0.3)]
+    assert table.rows["gt"].dose == () and table.rows["fp"].dose == (("fp", "Corner", 0.3),)
+    both = parse_table("d", {"reference": "a", "dose_axes": {"m": "m", "f": "f"}, "rows": {
+        "a": {"eval": [], "dose": [["m", "C", 0.1], ["f", "C", 0.02]]}}})
+    assert both.rows["a"].dose == (("m", "C", 0.1), ("f", "C", 0.02))
     with pytest.raises(ValueError, match="dose must be"):
-        parse_table("d", {"reference": "a", "dose_axis": "m",
-                          "rows": {"a": {"eval": [], "dose": [0.1]}}})
-    with pytest.raises(ValueError, match="needs the table's dose_axis"):
-        parse_table("d", {"reference": "a", "rows": {"a": {"eval": [], "dose": ["C", 0.1]}}})
+        parse_table("d", {"reference": "a", "dose_axes": {"m": "m"},
+                          "rows": {"a": {"eval": [], "dose": ["C", 0.1]}}})  # no axis
+    with pytest.raises(ValueError, match="dose axis 'fp' is not one of the table's"):
+        parse_table("d", {"reference": "a", "dose_axes": {"m": "m"},
+                          "rows": {"a": {"eval": [], "dose": ["fp", "C", 0.1]}}})
+    with pytest.raises(ValueError, match="dose_axes must map an axis name"):
+        parse_table("d", {"reference": "a", "dose_axes": "miss rate", "rows": {"a": {"eval": []}}})
     shutil.rmtree(run_dirs(settings, table, table.rows["gt"])[0])  # no reference line
     write_report(settings, [table], [table], doc)
     assert "![Dose-response of D](results_dose_d.png)" in doc.read_text()
-    for name in ("lo", "hi"):  # their records gone: no point left, and no stale figure
+    for name in ("lo", "hi", "fp"):  # their records gone: no point left, and no stale figure
         shutil.rmtree(run_dirs(settings, table, table.rows[name])[0])
     write_report(settings, [table], [table], doc)
     assert not (tmp_path / "study_val_mini" / "d" / "dose_response.png").exists()

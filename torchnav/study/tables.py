@@ -3,14 +3,16 @@
 A table file holds ``title``, ``paper_table`` (its key in ``conf/study/paper_values.yaml``),
 ``reference`` (the row every other row is compared with), optionally ``split`` (a split
 the table always runs on, e.g. ``multifloor_val``), ``train_frames`` (the PPO budget
-of its RL rows) and ``dose_axis`` (what the ``dose`` of its rows measures), and ``rows``:
-name -> row. A row holds ``eval`` (overrides of
+of its RL rows) and ``dose_axes`` (axis name -> what the ``dose`` of its rows on that
+axis measures), and ``rows``: name -> row. A row holds ``eval`` (overrides of
 ``recipes/evaluate.py``) and, for a trained policy, ``train`` (overrides of
 ``recipes/train_ppo.py``); optionally ``label``, ``paper`` (its row in the paper's
 table), ``vs`` (another reference row), ``needs`` (files it needs, e.g. a detector
-checkpoint), ``blocked`` (why it cannot run yet) and ``dose`` (``[curve, x]``: the row is
-the point at ``x`` of a dose-response curve, e.g. ``[Corner, 0.2]`` for a miss rate of
-0.2). A user adds a row by adding an entry.
+checkpoint), ``blocked`` (why it cannot run yet) and ``dose`` (``[axis, curve, x]``: the
+row is the point at ``x`` of a dose-response curve on one of the table's ``dose_axes``,
+e.g. ``[miss, Corner, 0.2]`` for a miss rate of 0.2; or a list of such points, for a row
+on several axes, such as the noisy detector at its default rates). A user adds a row by
+adding an entry.
 
 >>> t = load_table("frontier")
 >>> t.reference, list(t.rows)[:2], t.rows["nearest"].eval[0]
@@ -30,7 +32,7 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 TABLE_DIR = Path(__file__).resolve().parents[2] / "conf" / "study" / "table"
-TABLE_FIELDS = ("title", "paper_table", "reference", "split", "train_frames", "dose_axis",
+TABLE_FIELDS = ("title", "paper_table", "reference", "split", "train_frames", "dose_axes",
                 "rows")
 ROW_FIELDS = ("label", "paper", "eval", "train", "vs", "needs", "blocked", "dose")
 
@@ -47,7 +49,7 @@ class Row:
     vs: str | None = None
     needs: tuple[str, ...] = ()
     blocked: str | None = None
-    dose: tuple[str, float] | None = None  # (curve, x) of a dose-response figure
+    dose: tuple[tuple[str, str, float], ...] = ()  # its (axis, curve, x) dose-response points
 
     @property
     def is_rl(self) -> bool:
@@ -66,7 +68,7 @@ class Table:
     rows: dict[str, Row]
     split: str | None = None
     train_frames: int = 2000
-    dose_axis: str | None = None
+    dose_axes: dict[str, str] | None = None  # axis name -> what its x measures
 
     def reference_of(self, row: Row) -> str:
         """Return the name of the row ``row`` is compared with."""
@@ -90,22 +92,34 @@ def _strings(where: str, value: object) -> tuple[str, ...]:
     return tuple(value)
 
 
-def _dose(where: str, value: object, axis: object) -> tuple[str, float] | None:
+def _dose_point(where: str, value: object, axes: object) -> tuple[str, str, float]:
+    if not (isinstance(value, list) and len(value) == 3
+            and all(isinstance(v, str) for v in value[:2])
+            and isinstance(value[2], int | float) and not isinstance(value[2], bool)):
+        raise ValueError(f"{where}: dose must be [axis, curve name, x], e.g. "
+                         f"[miss, Corner, 0.2], or a list of them; got {value!r}")
+    if not isinstance(axes, dict) or value[0] not in axes:
+        raise ValueError(f"{where}: dose axis {value[0]!r} is not one of the table's "
+                         f"dose_axes {list(axes or {})} (axis name -> what x measures, "
+                         "e.g. dose_axes: {miss: miss rate})")
+    return value[0], value[1], float(value[2])
+
+
+def _doses(where: str, value: object, axes: object) -> tuple[tuple[str, str, float], ...]:
     if value is None:
-        return None
-    if not (isinstance(value, list) and len(value) == 2 and isinstance(value[0], str)
-            and isinstance(value[1], int | float) and not isinstance(value[1], bool)):
-        raise ValueError(f"{where}: dose must be [curve name, x], e.g. [Corner, 0.2]; got "
-                         f"{value!r}")
-    if not isinstance(axis, str):
-        raise ValueError(f"{where}: a row with dose needs the table's dose_axis (what x "
-                         "measures), e.g. dose_axis: miss rate")
-    return value[0], float(value[1])
+        return ()
+    several = isinstance(value, list) and bool(value) and all(isinstance(v, list) for v in value)
+    return tuple(_dose_point(where, v, axes) for v in (value if several else [value]))
 
 
 def parse_table(name: str, doc: dict) -> Table:
     """Return the :class:`Table` of a table file's content (a dict), checking its fields."""
     _unknown(f"table {name}", list(doc), TABLE_FIELDS)
+    axes = doc.get("dose_axes")
+    if axes is not None and not (isinstance(axes, dict)
+                                 and all(isinstance(v, str) for v in axes.values())):
+        raise ValueError(f"table {name}: dose_axes must map an axis name to what its x "
+                         f"measures, e.g. {{miss: miss rate}}; got {axes!r}")
     rows = {}
     for row_name, r in (doc.get("rows") or {}).items():
         where = f"table {name}, row {row_name}"
@@ -117,7 +131,7 @@ def parse_table(name: str, doc: dict) -> Table:
             None if r.get("train") is None else _strings(f"{where}: train", r["train"]),
             r.get("label") or row_name, r.get("paper"), r.get("vs"),
             _strings(f"{where}: needs", r.get("needs") or []), r.get("blocked"),
-            _dose(where, r.get("dose"), doc.get("dose_axis")))
+            _doses(where, r.get("dose"), doc.get("dose_axes")))
     if not rows:
         raise ValueError(f"table {name}: no rows")
     reference = doc.get("reference")
@@ -127,7 +141,7 @@ def parse_table(name: str, doc: dict) -> Table:
             raise ValueError(f"table {name}, row {row.name}: reference row {ref!r} is not a "
                              f"row; rows: {list(rows)}")
     return Table(name, doc.get("title", name), doc.get("paper_table"), reference, rows,
-                 doc.get("split"), int(doc.get("train_frames", 2000)), doc.get("dose_axis"))
+                 doc.get("split"), int(doc.get("train_frames", 2000)), doc.get("dose_axes"))
 
 
 def load_table(name: str, directory: Path = TABLE_DIR) -> Table:

@@ -4,8 +4,9 @@
 # FT-MRCNN analogue, outputs/detector_A.pt) and on domain B run on A (off-domain, the
 # off-the-shelf MRCNN analogue, outputs/detector_B.pt); torchvision Mask R-CNN with a
 # fine-tuned (outputs/maskrcnn_A.pt) or COCO checkpoint (outputs/maskrcnn_coco.pt); the
-# noisy error model at its default rates, at several miss rates (the dose-response; no
-# anchor in the paper) and at the rates measured for the learned detectors
+# noisy error model at its default rates, at several miss rates and several false-positive
+# rates (the dose-responses; no anchor in the paper) and at the rates measured for the
+# learned detectors
 # (recipes/calibrate_noise.py writes conf/stages/detector/noisy_like_learned_{a,b}.yaml);
 # learned A with a per-pixel score threshold of 0.5 (compared with learned A without one:
 # do fewer, surer detections stop fewer episodes at a false positive?).
@@ -17,7 +18,9 @@
 title: "Table 1: perception (detector x map size x augmentation)"
 paper_table: "1"
 reference: c_gt_480_aug
-dose_axis: "noisy detector's instance miss rate (its other error rates at their defaults)"
+dose_axes:
+  miss: "noisy detector's instance miss rate (its other error rates at their defaults)"
+  false_positive: "noisy detector's false-positive rate: a non-goal object called a goal (others at their defaults)"
 rows:
   c_gt_480_aug:
     label: "C gt 480 aug."
@@ -30,20 +33,32 @@ rows:
     eval: [policy=corner, detector=gt, mapping=m480, mapping.augment=false]
   c_noisy_480_aug:
     label: "C noisy (default rates) 480 aug."
-    dose: [Corner, 0.1]
+    dose: [[miss, Corner, 0.1], [false_positive, Corner, 0.02]]
     eval: [policy=corner, detector=noisy, mapping=m480, mapping.augment=true]
   c_noisy_miss005_480_aug:
     label: "C noisy miss 0.05 480 aug."
-    dose: [Corner, 0.05]
+    dose: [miss, Corner, 0.05]
     eval: [policy=corner, detector=noisy, +detector.options.noise.miss_rate=0.05, mapping=m480, mapping.augment=true]
   c_noisy_miss02_480_aug:
     label: "C noisy miss 0.2 480 aug."
-    dose: [Corner, 0.2]
+    dose: [miss, Corner, 0.2]
     eval: [policy=corner, detector=noisy, +detector.options.noise.miss_rate=0.2, mapping=m480, mapping.augment=true]
   c_noisy_miss04_480_aug:
     label: "C noisy miss 0.4 480 aug."
-    dose: [Corner, 0.4]
+    dose: [miss, Corner, 0.4]
     eval: [policy=corner, detector=noisy, +detector.options.noise.miss_rate=0.4, mapping=m480, mapping.augment=true]
+  c_noisy_fp0_480_aug:
+    label: "C noisy false positives 0.0 480 aug."
+    dose: [false_positive, Corner, 0.0]
+    eval: [policy=corner, detector=noisy, +detector.options.noise.false_positive_rate=0.0, mapping=m480, mapping.augment=true]
+  c_noisy_fp01_480_aug:
+    label: "C noisy false positives 0.1 480 aug."
+    dose: [false_positive, Corner, 0.1]
+    eval: [policy=corner, detector=noisy, +detector.options.noise.false_positive_rate=0.1, mapping=m480, mapping.augment=true]
+  c_noisy_fp025_480_aug:
+    label: "C noisy false positives 0.25 480 aug."
+    dose: [false_positive, Corner, 0.25]
+    eval: [policy=corner, detector=noisy, +detector.options.noise.false_positive_rate=0.25, mapping=m480, mapping.augment=true]
   c_noisy_like_a_480_aug:
     label: "C noisy at learned A's measured rates 480 aug."
     eval: [policy=corner, detector=noisy_like_learned_a, mapping=m480, mapping.augment=true]
@@ -106,23 +121,38 @@ rows:
     vs: f_gt_480_aug
   f_noisy_480_aug:
     label: "F noisy (default rates) 480 aug."
-    dose: [Frontier, 0.1]
+    dose: [[miss, Frontier, 0.1], [false_positive, Frontier, 0.02]]
     eval: [policy=frontier, detector=noisy, mapping=m480, mapping.augment=true]
     vs: f_gt_480_aug
   f_noisy_miss005_480_aug:
     label: "F noisy miss 0.05 480 aug."
-    dose: [Frontier, 0.05]
+    dose: [miss, Frontier, 0.05]
     eval: [policy=frontier, detector=noisy, +detector.options.noise.miss_rate=0.05, mapping=m480, mapping.augment=true]
     vs: f_gt_480_aug
   f_noisy_miss02_480_aug:
     label: "F noisy miss 0.2 480 aug."
-    dose: [Frontier, 0.2]
+    dose: [miss, Frontier, 0.2]
     eval: [policy=frontier, detector=noisy, +detector.options.noise.miss_rate=0.2, mapping=m480, mapping.augment=true]
     vs: f_gt_480_aug
   f_noisy_miss04_480_aug:
     label: "F noisy miss 0.4 480 aug."
-    dose: [Frontier, 0.4]
+    dose: [miss, Frontier, 0.4]
     eval: [policy=frontier, detector=noisy, +detector.options.noise.miss_rate=0.4, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+  f_noisy_fp0_480_aug:
+    label: "F noisy false positives 0.0 480 aug."
+    dose: [false_positive, Frontier, 0.0]
+    eval: [policy=frontier, detector=noisy, +detector.options.noise.false_positive_rate=0.0, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+  f_noisy_fp01_480_aug:
+    label: "F noisy false positives 0.1 480 aug."
+    dose: [false_positive, Frontier, 0.1]
+    eval: [policy=frontier, detector=noisy, +detector.options.noise.false_positive_rate=0.1, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+  f_noisy_fp025_480_aug:
+    label: "F noisy false positives 0.25 480 aug."
+    dose: [false_positive, Frontier, 0.25]
+    eval: [policy=frontier, detector=noisy, +detector.options.noise.false_positive_rate=0.25, mapping=m480, mapping.augment=true]
     vs: f_gt_480_aug
   f_noisy_like_a_480_aug:
     label: "F noisy at learned A's measured rates 480 aug."
