@@ -18,6 +18,8 @@
     - {plus: [perception/f_noisy_miss005_480_aug], minus: [perception/f_noisy_miss04_480_aug], metric: SR, sign: 1}
     - {plus: [perception/c_noisy_fp0_480_aug], minus: [perception/c_noisy_fp025_480_aug], metric: SR, sign: 1}
     - {plus: [perception/f_noisy_fp0_480_aug], minus: [perception/f_noisy_fp025_480_aug], metric: SR, sign: 1}
+    - {plus: [perception/c_noisy_blob0_480_aug], minus: [perception/c_noisy_blob01_480_aug], metric: SR, sign: 1}
+    - {plus: [perception/f_noisy_blob0_480_aug], minus: [perception/f_noisy_blob01_480_aug], metric: SR, sign: 1}
     - {plus: [perception/c_noisy_like_a_480_aug], minus: [perception/c_noisy_like_b_480_aug], metric: SR, sign: 1}
     - {plus: [perception/f_noisy_like_a_480_aug], minus: [perception/f_noisy_like_b_480_aug], metric: SR, sign: 1}
 - id: b

@@ -4,8 +4,8 @@
 # FT-MRCNN analogue, outputs/detector_A.pt) and on domain B run on A (off-domain, the
 # off-the-shelf MRCNN analogue, outputs/detector_B.pt); torchvision Mask R-CNN with a
 # fine-tuned (outputs/maskrcnn_A.pt) or COCO checkpoint (outputs/maskrcnn_coco.pt); the
-# noisy error model at its default rates, at several miss rates and several false-positive
-# rates (the dose-responses; no anchor in the paper) and at the rates measured for the
+# noisy error model at its default rates, at several miss, false-positive and blob rates
+# (the dose-responses; no anchor in the paper) and at the rates measured for the
 # learned detectors
 # (recipes/calibrate_noise.py writes conf/stages/detector/noisy_like_learned_{a,b}.yaml);
 # learned A with a per-pixel score threshold of 0.5 (compared with learned A without one:
@@ -21,6 +21,7 @@ reference: c_gt_480_aug
 dose_axes:
   miss: "noisy detector's instance miss rate (its other error rates at their defaults)"
   false_positive: "noisy detector's false-positive rate: a non-goal object called a goal (others at their defaults)"
+  blob: "noisy detector's blob rate: per frame, a disc of background called a goal category (others at their defaults)"
 rows:
   c_gt_480_aug:
     label: "C gt 480 aug."
@@ -33,7 +34,7 @@ rows:
     eval: [policy=corner, detector=gt, mapping=m480, mapping.augment=false]
   c_noisy_480_aug:
     label: "C noisy (default rates) 480 aug."
-    dose: [[miss, Corner, 0.1], [false_positive, Corner, 0.02]]
+    dose: [[miss, Corner, 0.1], [false_positive, Corner, 0.02], [blob, Corner, 0.02]]
     eval: [policy=corner, detector=noisy, mapping=m480, mapping.augment=true]
   c_noisy_miss005_480_aug:
     label: "C noisy miss 0.05 480 aug."
@@ -59,6 +60,14 @@ rows:
     label: "C noisy false positives 0.25 480 aug."
     dose: [false_positive, Corner, 0.25]
     eval: [policy=corner, detector=noisy, +detector.options.noise.false_positive_rate=0.25, mapping=m480, mapping.augment=true]
+  c_noisy_blob0_480_aug:
+    label: "C noisy blob rate 0.0 480 aug."
+    dose: [blob, Corner, 0.0]
+    eval: [policy=corner, detector=noisy, +detector.options.noise.blob_rate=0.0, mapping=m480, mapping.augment=true]
+  c_noisy_blob01_480_aug:
+    label: "C noisy blob rate 0.1 480 aug."
+    dose: [blob, Corner, 0.1]
+    eval: [policy=corner, detector=noisy, +detector.options.noise.blob_rate=0.1, mapping=m480, mapping.augment=true]
   c_noisy_like_a_480_aug:
     label: "C noisy at learned A's measured rates 480 aug."
     eval: [policy=corner, detector=noisy_like_learned_a, mapping=m480, mapping.augment=true]
@@ -121,7 +130,7 @@ rows:
     vs: f_gt_480_aug
   f_noisy_480_aug:
     label: "F noisy (default rates) 480 aug."
-    dose: [[miss, Frontier, 0.1], [false_positive, Frontier, 0.02]]
+    dose: [[miss, Frontier, 0.1], [false_positive, Frontier, 0.02], [blob, Frontier, 0.02]]
     eval: [policy=frontier, detector=noisy, mapping=m480, mapping.augment=true]
     vs: f_gt_480_aug
   f_noisy_miss005_480_aug:
@@ -153,6 +162,16 @@ rows:
     label: "F noisy false positives 0.25 480 aug."
     dose: [false_positive, Frontier, 0.25]
     eval: [policy=frontier, detector=noisy, +detector.options.noise.false_positive_rate=0.25, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+  f_noisy_blob0_480_aug:
+    label: "F noisy blob rate 0.0 480 aug."
+    dose: [blob, Frontier, 0.0]
+    eval: [policy=frontier, detector=noisy, +detector.options.noise.blob_rate=0.0, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+  f_noisy_blob01_480_aug:
+    label: "F noisy blob rate 0.1 480 aug."
+    dose: [blob, Frontier, 0.1]
+    eval: [policy=frontier, detector=noisy, +detector.options.noise.blob_rate=0.1, mapping=m480, mapping.augment=true]
     vs: f_gt_480_aug
   f_noisy_like_a_480_aug:
     label: "F noisy at learned A's measured rates 480 aug."
