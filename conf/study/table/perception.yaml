@@ -68,6 +68,9 @@ rows:
     label: "C noisy blob rate 0.1 480 aug."
     dose: [blob, Corner, 0.1]
     eval: [policy=corner, detector=noisy, +detector.options.noise.blob_rate=0.1, mapping=m480, mapping.augment=true]
+  c_noisy_misses_only_480_aug:
+    label: "C noisy, misses only (no false positives, blobs or confusions) 480 aug."
+    eval: [policy=corner, detector=noisy, +detector.options.noise.false_positive_rate=0.0, +detector.options.noise.blob_rate=0.0, "+detector.options.noise.confusion=[]", mapping=m480, mapping.augment=true]
   c_noisy_like_a_480_aug:
     label: "C noisy at learned A's measured rates 480 aug."
     eval: [policy=corner, detector=noisy_like_learned_a, mapping=m480, mapping.augment=true]
@@ -172,6 +175,10 @@ rows:
     label: "F noisy blob rate 0.1 480 aug."
     dose: [blob, Frontier, 0.1]
     eval: [policy=frontier, detector=noisy, +detector.options.noise.blob_rate=0.1, mapping=m480, mapping.augment=true]
+    vs: f_gt_480_aug
+  f_noisy_misses_only_480_aug:
+    label: "F noisy, misses only (no false positives, blobs or confusions) 480 aug."
+    eval: [policy=frontier, detector=noisy, +detector.options.noise.false_positive_rate=0.0, +detector.options.noise.blob_rate=0.0, "+detector.options.noise.confusion=[]", mapping=m480, mapping.augment=true]
     vs: f_gt_480_aug
   f_noisy_like_a_480_aug:
     label: "F noisy at learned A's measured rates 480 aug."
