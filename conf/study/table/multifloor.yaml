@@ -1,5 +1,6 @@
 # The multi-floor zero-shot check: the main trends of the other tables, on multifloor_val
-# (two-storey houses; nothing was tuned on them). The paper has no figures for it.
+# (two-storey houses; nothing was tuned on them). The paper has no figures for it. Each
+# policy's rows are compared with that policy's gt 480 aug. row.
 title: "Multi-floor zero-shot check (multifloor_val)"
 reference: frontier_gt_480_aug
 split: multifloor_val
@@ -26,10 +27,11 @@ rows:
   corner_gt_480_aug:
     label: "C gt 480 aug."
     eval: [policy=corner, detector=gt, mapping=m480, mapping.augment=true]
-    vs: corner_gt_240_aug
+    vs: corner_gt_480_aug
   corner_gt_240_aug:
     label: "C gt 240 aug."
     eval: [policy=corner, detector=gt, mapping=m240, mapping.augment=true]
+    vs: corner_gt_480_aug
   frontier_gt_240_aug:
     label: "F gt 240 aug."
     eval: [policy=frontier, detector=gt, mapping=m240, mapping.augment=true]
