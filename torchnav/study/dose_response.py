@@ -24,6 +24,7 @@ once per panel, as a dashed line.
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -88,7 +89,7 @@ def dose_plot(table: Table, entries: list[dict], path: Path) -> Path | None:
     for panels, (axis, curves) in zip(grid, axes_curves.items(), strict=True):
         for ax, metric in zip(panels, METRICS, strict=True):
             _panel(ax, curves, metric, by_name, plt.cm.tab10.colors)
-            ax.set_xlabel(table.dose_axes[axis])
+            ax.set_xlabel(textwrap.fill(table.dose_axes[axis], 60), fontsize=8)
         panels[0].legend(fontsize=7)
     fig.suptitle(f"Dose-response: {table.title}", fontsize=9)
     fig.tight_layout()
