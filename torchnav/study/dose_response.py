@@ -1,12 +1,13 @@
 """A dose-response figure: SR and SPL of a table's rows against the ``dose`` they carry.
 
 A row with ``dose: [axis, curve, x]`` (:mod:`torchnav.study.tables`; or several such
-points) is the point at ``x`` of ``curve`` on ``axis``, one of the table's ``dose_axes`` (axis name -> what ``x``
-measures; the perception table's noisy-detector rows: the instance miss rate, and the rate
-at which a non-goal object is called a goal, each with the other error rates at their
-defaults). The figure holds one line of panels (SR, SPL) per axis. Each point carries its
-95 % half-width (the wider of over-episodes and resampling houses); each reference row of
-a curve's points (ground truth: no error model at all, so no point on the axis) is drawn
+points) is the point at ``x`` of ``curve`` on ``axis``, one of the table's ``dose_axes``
+(axis name -> what ``x`` measures; the perception table's noisy-detector rows: the
+instance miss rate, the rate at which a non-goal object is called a goal, and the
+per-frame rate of false-goal blobs, each with the other error rates at their defaults).
+The figure holds one line of panels (SR, SPL) per axis. Each point carries its 95 %
+half-width (the wider of over-episodes and resampling houses); each reference row of a
+curve's points (ground truth: no error model at all, so no point on the axis) is drawn
 once per panel, as a dashed line.
 
 >>> rows = [{"row": "r", "label": "R", "SR": 0.9, "episodes": 4},
