@@ -173,6 +173,24 @@ def test_a_row_sharing_no_episode_with_its_reference_is_written_as_such(tmp_path
     md = write_table(table, list(r.values()), "rule", tmp_path / "out")
     assert md.count("no shared episode") == 2  # its SR and SPL differences
 
+
+def test_a_report_of_rows_sharing_no_episode_is_written(tmp_path):
+    from torchnav.study.plan import run_dirs
+    from torchnav.study.report import write_report
+
+    table = parse_table("t", {"title": "T", "reference": "ref", "rows": {
+        "ref": {"eval": ["policy=frontier"]}, "other": {"eval": ["policy=corner"]}}})
+    settings = StudySettings(split="val_mini", out_root=str(tmp_path / "study"))
+    for name, first in (("ref", 0), ("other", 2)):  # episodes 0, 1 and 2, 3
+        path = write_run(run_dirs(settings, table, table.rows[name])[0], [1, 0]) / "episodes.jsonl"
+        records = [json.loads(x) for x in path.read_text().splitlines()]
+        path.write_text("".join(json.dumps({**r, "episode_index": first + i}) + "\n"
+                                for i, r in enumerate(records)))
+    doc = tmp_path / "docs" / "results.md"
+    write_report(settings, [table], [table], doc)  # before: contrast's ValueError
+    text = (tmp_path / "study_val_mini" / "t" / "table.md").read_text()
+    assert text.count("no shared episode") == 2 and "results_forest.png" not in doc.read_text()
+
 # ------------------------------------------------------------------ the findings judge
 def rows_for_findings(tmp_path: Path) -> dict:
     a = [1] * 40

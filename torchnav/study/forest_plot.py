@@ -8,10 +8,11 @@ from pathlib import Path
 
 def forest_entries(table_rows: list[dict]) -> list[tuple[str, str, dict]]:
     """Return (axis, label, {"SR": diff, "SPL": diff}) of the rows that have a difference
-    to their reference (``vs_ref_SR`` of :func:`~torchnav.study.table_writer.table_rows`)."""
+    to their reference (``vs_ref_SR`` of :func:`~torchnav.study.table_writer.table_rows`
+    over at least one shared episode)."""
     return [(r["table"], f"{r['label']} - {r['reference']}",
              {"SR": r["vs_ref_SR"], "SPL": r["vs_ref_SPL"]})
-            for r in table_rows if "vs_ref_SR" in r]
+            for r in table_rows if r.get("vs_ref_SR", {}).get("episodes")]
 
 
 def forest_plot(entries: list[tuple[str, str, dict]], path: Path) -> Path | None:

@@ -91,12 +91,14 @@ def _share(n: int, total: int) -> str:
 def reference_flows(table: Table, rows: dict[str, RowData]
                     ) -> dict[str, tuple[str, dict[tuple[str, str], int]]]:
     """Return {row: (its reference row, :func:`outcome_flows` of their first runs)} for the
-    rows whose reference row has results."""
+    rows whose reference row has results on an episode they share."""
     out = {}
     for name, data in rows.items():
         ref = table.reference_of(table.rows[name])
         if name != ref and ref in rows:
-            out[name] = ref, outcome_flows(rows[ref].runs[0], data.runs[0])
+            flows = outcome_flows(rows[ref].runs[0], data.runs[0])
+            if flows:
+                out[name] = ref, flows
     return out
 
 

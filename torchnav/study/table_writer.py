@@ -105,7 +105,7 @@ def diff_cell(d: dict | None, episodes: int | None = None) -> str:
     """
     if not d:
         return "-"
-    if not d["episodes"]:
+    if d.get("episodes") == 0:
         return "no shared episode"
     house = f"/{100 * d['ci_house']:.1f}" if d.get("ci_house") is not None else ""
     p = "n/a" if d["p"] is None else d["p"]  # None: rows of unequal run counts
