@@ -40,8 +40,8 @@ def dose_curves(entries: list[dict], doses: dict[str, Sequence[tuple[str, str, f
     writer's row dicts; ``doses``: row name -> its (axis, curve, x) points) as (dose, row
     dict), sorted by dose."""
     axes: dict[str, dict[str, list[tuple[float, dict]]]] = {}
-    for r in entries:
-        for axis, curve, x in doses.get(r["row"], ()) if "episodes" in r else ():
+    for r in (r for r in entries if "episodes" in r):
+        for axis, curve, x in doses.get(r["row"], ()):
             axes.setdefault(axis, {}).setdefault(curve, []).append((x, r))
     return {a: {c: sorted(p, key=lambda q: q[0]) for c, p in curves.items()}
             for a, curves in axes.items()}
