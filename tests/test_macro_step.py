@@ -71,14 +71,14 @@ def test_a_slimmed_batch_steps_like_the_full_one(store):
     spec = PolicySpec(action="discrete", obs="compressed", network="semexp", pool=4)
     options = NavigationOptions("val_mini", num_envs=2, macro_steps=3, max_steps=20)
     full = policy_env(spec, options, store=store)
-    heavy = ("rgb", "depth", "semantic", "semantic_gt", "instance_gt", "local_map",
-             "global_map")
+    heavy = ("depth", "semantic", "semantic_gt", "instance_gt", "local_map", "global_map")
     slim = policy_env(spec, options, store=store)
     slim.append_transform(ExcludeTransform(*heavy))
     torch.manual_seed(0)
     ac = ActorCritic(spec)
     tf, ts = full.reset(), slim.reset()
     assert not set(heavy) & set(ts.keys())
+    assert "rgb" not in tf.keys()  # the gt detector reads no colour image: none rendered
     for _ in range(3):
         tf = full.step_mdp(full.step(ac.act(tf, sample=False)))
         ts = slim.step_mdp(slim.step(ac.act(ts, sample=False)))

@@ -218,3 +218,23 @@ def test_scene_batch_refuses_labels_the_renderer_cannot_pack():
     hit = torch.isfinite(base["hit_distance"])
     assert hit.all() and torch.equal(out["semantic_gt"], base["semantic_gt"])
     assert torch.equal(out["instance_gt"], torch.where(hit, base["instance_gt"] + offset, 0))
+
+
+@pytest.mark.parametrize("candidates,band_prisms", [(8, 32), (1, 48), (8, 1)])
+def test_colourless_render_equals_the_colour_render_but_for_rgb(candidates, band_prisms):
+    """Without colour only the label is carried through compositing; depth, labels and
+    hit distances stay identical bit for bit, in the first pass, the overflow re-render
+    (1 candidate) and the crowded bands (1 prism per band), on both storeys."""
+    house = generate_house(6, 2)
+    sb = SceneBatch.empty(4, 64, torch.device("cpu")).write(torch.arange(4), [house] * 4)
+    poses = _random_poses(house, np.random.default_rng(3), 4)
+    pose = torch.tensor([p[:3] for p in poses])
+    cam_z = torch.tensor([p[3] + 0.88 for p in poses])
+    storey = torch.tensor([p[4] for p in poses])
+    settings = RenderSettings(candidates=candidates, band_prisms=band_prisms)
+    full = render(sb, pose, cam_z, storey, CAM, settings)
+    bare = render(sb, pose, cam_z, storey, CAM, settings, rgb=False)
+    assert sorted(bare) == sorted(k for k in full if k != "rgb")
+    for key, value in bare.items():
+        assert torch.equal(value, full[key]), key
+    assert (full["semantic_gt"] != BACKGROUND).any()

@@ -47,7 +47,7 @@ from torchnav.nav.local_planner import REPLAN, LocalPlanner
 from torchnav.nav.macro_step import MacroStep
 from torchnav.nav.random_goal import RandomGoal
 from torchnav.nav.unexplored_corner_goal import UnexploredCornerGoal
-from torchnav.perception.detect import Detect
+from torchnav.perception.detect import Detect, backend_class
 from torchnav.perception.map_observation import MapObservation
 from torchnav.perception.semantic_map import SemanticMap
 from torchnav.policy.actor_critic import PolicySpec
@@ -180,6 +180,17 @@ class NavigationOptions:
             raise ValueError(f"device={self.device!r}; allowed: {list(DEVICES)}")
 
 
+def reads_rgb(options: NavigationOptions) -> bool:
+    """Return whether a stage of the chain reads the colour image: the detector (ground
+    truth and the noisy model read labels) or the video. Without a reader the renderer
+    renders no colour (the same depth and labels, faster).
+
+    >>> reads_rgb(NavigationOptions(detector="gt")), reads_rgb(NavigationOptions(video=True))
+    (False, True)
+    """
+    return keys.RGB in backend_class(options.detector).in_keys or options.video
+
+
 def navigation_env(options: NavigationOptions, top: Sequence[Transform] = (),
                    store: SceneStore | None = None) -> TransformedEnv:
     """Return the navigation env (high-level action ``goal``); see the module doc.
@@ -196,7 +207,7 @@ def navigation_env(options: NavigationOptions, top: Sequence[Transform] = (),
     base = ObjectNavEnv(num_envs=o.num_envs, max_steps=o.max_steps, seed=o.seed, source=source,
                         device=device)
     stages = [
-        RenderRGBD(compile=o.compile),
+        RenderRGBD(compile=o.compile, rgb=reads_rgb(o)),
         Detect(o.detector, **o.detector_options),
         RemappingMask() if o.remapping else None,
         SemanticMap(o.map_size, augment=o.augment, height_map=o.height_map),
@@ -242,7 +253,8 @@ def policy_env(spec: PolicySpec, options: NavigationOptions, reward: str = "type
         if spec.action == "frontier" else None,
         CandidateGoal(spec.candidates if spec.action == "discrete" else spec.num_frontiers)
         if spec.action != "continuous" else None,
-        ExcludeTransform(*HEAVY_KEYS) if slim else None,
+        ExcludeTransform(*(k for k in HEAVY_KEYS if k != keys.RGB or reads_rgb(options)))
+        if slim else None,
     ]
     options = dataclasses.replace(options, map_size=spec.map_size,
                                   height_map=spec.obs == "height")

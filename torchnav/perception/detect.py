@@ -30,12 +30,21 @@ BACKENDS: dict[str, str] = {
 }
 
 
-def make_detector(backend: str, **options) -> Detector:
-    """Return the backend registered under ``backend``, built with ``options``."""
+def backend_class(backend: str) -> type[Detector]:
+    """Return the class registered under ``backend`` (its module imported on first use).
+
+    >>> backend_class("noisy").in_keys
+    ('semantic_gt', 'instance_gt', 'depth')
+    """
     if backend not in BACKENDS:
         raise ValueError(f"backend={backend!r} is unknown; allowed: {sorted(BACKENDS)}")
     module, name = BACKENDS[backend].split(":")
-    return getattr(importlib.import_module(module), name)(**options)
+    return getattr(importlib.import_module(module), name)
+
+
+def make_detector(backend: str, **options) -> Detector:
+    """Return the backend registered under ``backend``, built with ``options``."""
+    return backend_class(backend)(**options)
 
 
 class Detect(Transform):
@@ -83,7 +92,7 @@ class Detect(Transform):
 
     def transform_observation_spec(self, observation_spec: Composite) -> Composite:
         b = observation_spec.shape
-        h, w = observation_spec[keys.RGB].shape[len(b):len(b) + 2]
+        h, w = observation_spec[keys.DEPTH].shape[len(b):len(b) + 2]  # rgb may be absent
         observation_spec[self.out_keys[0]] = Bounded(0, BACKGROUND, (*b, h, w), dtype=torch.int64,
                                                      device=observation_spec.device)
         return observation_spec

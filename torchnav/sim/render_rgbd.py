@@ -2,7 +2,8 @@
 
 It reads the true camera state and the scene tensors of the ObjectNavEnv it sits on
 and writes ``rgb``, ``depth``, ``semantic_gt`` and ``instance_gt`` at reset and at
-every step. Optional noise: multiplicative Gaussian depth noise (``depth_noise_std``
+every step (``rgb`` only where asked for: a chain whose stages read no colour image
+renders none). Optional noise: multiplicative Gaussian depth noise (``depth_noise_std``
 times the depth) and additive Gaussian RGB noise (``rgb_noise_std`` in 0..255 units).
 """
 
@@ -26,6 +27,8 @@ class RenderRGBD(Transform):
         camera: the agent's camera (image size, field of view, mounting, depth range).
         settings: renderer options (candidates, pass sizes, out-of-range depth).
         compile: if True, ``torch.compile`` the renderer's stages.
+        rgb: render and write ``rgb`` (False: depth and labels only, the same values,
+            faster).
         depth_noise_std: std of the multiplicative Gaussian depth noise, as a fraction of
             the depth (>= 0; noisy depths are clipped to the camera's range).
         rgb_noise_std: std of the additive Gaussian RGB noise in 0..255 units (>= 0).
@@ -37,18 +40,24 @@ class RenderRGBD(Transform):
         >>> env = TransformedEnv(ObjectNavEnv("val_mini", num_envs=2), RenderRGBD())
         >>> env.reset()["rgb"].shape
         torch.Size([2, 120, 160, 3])
+        >>> bare = TransformedEnv(ObjectNavEnv("val_mini", num_envs=2), RenderRGBD(rgb=False))
+        >>> "rgb" in bare.reset().keys(), "rgb" in bare.observation_spec.keys()
+        (False, False)
     """
 
     def __init__(self, camera: Camera = Camera(), settings: RenderSettings = RenderSettings(),
                  compile: bool = False, depth_noise_std: float = 0.0, rgb_noise_std: float = 0.0,
-                 seed: int = 0):
-        super().__init__(in_keys=[], out_keys=[keys.RGB, keys.DEPTH, keys.SEMANTIC_GT,
-                                               keys.INSTANCE_GT])
+                 seed: int = 0, rgb: bool = True):
+        super().__init__(in_keys=[], out_keys=[keys.RGB] * rgb + [keys.DEPTH, keys.SEMANTIC_GT,
+                                                                  keys.INSTANCE_GT])
         if depth_noise_std < 0 or rgb_noise_std < 0:
             raise ValueError(f"depth_noise_std={depth_noise_std}, rgb_noise_std={rgb_noise_std}"
                              ": noise levels must be >= 0")
+        if rgb_noise_std > 0 and not rgb:
+            raise ValueError(f"rgb_noise_std={rgb_noise_std} with rgb=False: no colour image "
+                             "to add noise to")
         self.camera, self.settings = camera, settings
-        self.renderer = Renderer(camera, settings, compile)
+        self.renderer = Renderer(camera, settings, compile, rgb)
         self.depth_noise_std, self.rgb_noise_std = depth_noise_std, rgb_noise_std
         self._seed = seed
         self._gen: torch.Generator | None = None
@@ -84,16 +93,17 @@ class RenderRGBD(Transform):
         env = self._base()
         pose, floor_z, storey = env.camera_state()
         out = self.renderer(env.scene_batch, pose, floor_z + self.camera.mount_height, storey)
-        depth, rgb = out["depth"], out["rgb"]
+        depth, rgb = out["depth"], out.get("rgb")
         if self.depth_noise_std > 0:
             valid = depth > 0
             noisy = depth * (1 + self.depth_noise_std * self._noise(depth))
             noisy = noisy.clamp(self.camera.min_depth, self.camera.max_depth)
             depth = torch.where(valid, noisy, depth)
-        if self.rgb_noise_std > 0:
+        if rgb is not None and self.rgb_noise_std > 0:
             noisy = rgb.float() + self.rgb_noise_std * self._noise(rgb.float())
             rgb = noisy.round().clamp(0, 255).to(torch.uint8)
-        td.set(keys.RGB, rgb)
+        if rgb is not None:
+            td.set(keys.RGB, rgb)
         td.set(keys.DEPTH, depth)
         td.set(keys.SEMANTIC_GT, out["semantic_gt"])
         td.set(keys.INSTANCE_GT, out["instance_gt"])
@@ -111,8 +121,9 @@ class RenderRGBD(Transform):
         h, w = self.camera.height, self.camera.width
         dev = observation_spec.device
         low = self.camera.min_depth if self.settings.depth_out_of_range == "clip" else 0.0
-        observation_spec[keys.RGB] = Bounded(0, 255, (*b, h, w, 3), dtype=torch.uint8,
-                                             device=dev)
+        if self.renderer.rgb:
+            observation_spec[keys.RGB] = Bounded(0, 255, (*b, h, w, 3), dtype=torch.uint8,
+                                                 device=dev)
         observation_spec[keys.DEPTH] = Bounded(low, self.camera.max_depth, (*b, h, w, 1),
                                                device=dev)
         observation_spec[keys.SEMANTIC_GT] = Bounded(0, BACKGROUND, (*b, h, w),

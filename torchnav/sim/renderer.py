@@ -167,19 +167,20 @@ def _hole_columns(holes, ox, oy, dx, dy) -> torch.Tensor:
     return (valid & (t_in <= t_out) & (t_out > 0)).any(-1)
 
 
-def _candidate_fields(table, idx, valid, ox, oy, dx, dy):
+def _candidate_fields(table, idx, valid, ox, oy, dx, dy, colour: bool):
     """Per-candidate rows for :func:`composite`: t_in, t_out, z0, z1, then the attributes
-    nx, ny, r, g, b, texture scale, label (:func:`prim_table`). ``table`` (N, 12, P),
-    ``idx`` / ``valid`` (N, ...) candidates; rays broadcast with ``idx``."""
+    nx, ny, r, g, b, texture scale, label (:func:`prim_table`), or without ``colour`` the
+    label alone. ``table`` (N, 12, P), ``idx`` / ``valid`` (N, ...) candidates; rays
+    broadcast with ``idx``."""
     rows = table.gather(2, idx.flatten(1)[:, None].expand(-1, table.shape[1], -1))
     rows = rows.view(idx.shape[0], -1, *idx.shape[1:]).unbind(1)  # 12 x (N, ...)
-    t_in, t_out, _, nx, ny = _footprints(rows, ox, oy, dx, dy, normals=True)
+    t_in, t_out, _, *normal = _footprints(rows, ox, oy, dx, dy, normals=colour)
     return [torch.where(valid, t_in, INF), torch.where(valid, t_out, -INF), rows[4], rows[5],
-            nx, ny, *rows[7:]]
+            *([*normal, *rows[7:]] if colour else rows[11:])]
 
 
 def _columns(band_table, holes, storey_z, building_z, pose, cam_z, storey, dx, dy, s_top,
-             s_bottom, k: int):
+             s_bottom, k: int, colour: bool):
     """Candidates of every column and the first ``k`` of each in prism order (B, K, W).
 
     ``band_table`` (B, 12, NB, Pb): the rows of the prisms each band of columns may see
@@ -190,7 +191,7 @@ def _columns(band_table, holes, storey_z, building_z, pose, cam_z, storey, dx, d
     ``dx``, ``dy`` (B, W) are the column ray directions (computed outside: compiled, the
     float64 cos / sin would be recomputed, unvectorised, for every prism); ``s_top``,
     ``s_bottom`` the rise per metre of the columns' top and bottom rays, broadcasting to
-    (B, NB, 1, bw).
+    (B, NB, 1, bw); ``colour``: carry the colour attributes (:func:`_candidate_fields`).
     """
     bsz, _, nb, num = band_table.shape
     ox, oy = pose[:, 0], pose[:, 1]
@@ -223,7 +224,7 @@ def _columns(band_table, holes, storey_z, building_z, pose, cam_z, storey, dx, d
     valid = (local < num).transpose(1, 2).reshape(bsz, k, -1)
     fields = _candidate_fields(band_table.flatten(2), slot.transpose(1, 2).reshape(bsz, k, -1),
                                valid, ox[:, None, None], oy[:, None, None], dx[:, None],
-                               dy[:, None])
+                               dy[:, None], colour)
     count = (key < num).sum(2).view(bsz, -1)
     return torch.stack(fields), key, count  # contiguous fields vectorise
 
@@ -246,7 +247,7 @@ def composite(fields, cam_z, inv_slope, state=None):
     t_in, t_out, z0, z1, *attrs = fields
     if state is None:
         state = blank_state(torch.broadcast_shapes(t_in[:, 0].unsqueeze(1).shape,
-                                                   inv_slope.shape), t_in.device)
+                                                   inv_slope.shape), t_in.device, len(attrs))
     best, cap, sel = state
     compiled = torch.compiler.is_compiling()
     kidx = torch.full(best.shape, -1, device=best.device)  # -1: kept from ``state``
@@ -272,12 +273,13 @@ def composite(fields, cam_z, inv_slope, state=None):
     return best, cap, sel
 
 
-def blank_state(shape, device) -> tuple:
-    """:func:`composite`'s state before any candidate: no hit anywhere (the attributes
-    are distinct tensors: aliased ones would be a different graph to dynamo)."""
+def blank_state(shape, device, attributes: int = _ATTRIBUTES) -> tuple:
+    """:func:`composite`'s state before any candidate: no hit anywhere, for candidates
+    carrying ``attributes`` attributes (the attributes are distinct tensors: aliased ones
+    would be a different graph to dynamo)."""
     return (torch.full(shape, INF, device=device),
             torch.zeros(shape, dtype=torch.bool, device=device),
-            [torch.zeros(shape, device=device) for _ in range(_ATTRIBUTES)])
+            [torch.zeros(shape, device=device) for _ in range(attributes)])
 
 
 def _hash(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
@@ -309,29 +311,33 @@ def _pattern(tex, u, v, scale):
 
 def _shade(best, cap, sel, px, py, cam_z, dx, dy, slopes, cos_col, camera: Camera,
            depth_mode: str):
-    """Per-pixel colour, depth and labels from :func:`composite`'s result (no hit: black)."""
-    nx, ny, r, g, b, scale, label = sel
+    """Per-pixel depth, labels and (where ``sel`` carries the colour attributes) colour
+    from :func:`composite`'s result (no hit: black)."""
+    label = sel[-1]
     instance = torch.floor(label * (1.0 / _LABEL_BASE))  # exact: powers of two
     label = label - instance * _LABEL_BASE
     semantic = torch.floor(label * (1.0 / _TEXTURE_BASE))
-    tex = label - semantic * _TEXTURE_BASE
-    lambert = 0.62 + 0.3 * (nx * _LIGHT[0] + ny * _LIGHT[1]).clamp_min(0.0)
     hitmask = torch.isfinite(best)
-    t = torch.where(hitmask, best, torch.zeros_like(best))
-    x, y, z = px + t * dx, py + t * dy, cam_z + t * slopes
-    u = torch.where(cap, x, x * -ny + y * nx)
-    v = torch.where(cap, y, z)
-    shade = torch.where(cap, torch.where(slopes < 0, 1.0, 0.72), lambert) * _pattern(
-        tex, u, v, scale)
-    rgb = [((c * shade).clamp(0, 1) * 255.0 + 0.5).to(torch.int32) for c in (r, g, b)]
-    rgb = rgb[0] | (rgb[1] << 8) | (rgb[2] << 16)  # packed: no strided stores here
+    out = {}
+    if len(sel) == _ATTRIBUTES:
+        nx, ny, r, g, b, scale, _ = sel
+        tex = label - semantic * _TEXTURE_BASE
+        lambert = 0.62 + 0.3 * (nx * _LIGHT[0] + ny * _LIGHT[1]).clamp_min(0.0)
+        t = torch.where(hitmask, best, torch.zeros_like(best))
+        x, y, z = px + t * dx, py + t * dy, cam_z + t * slopes
+        u = torch.where(cap, x, x * -ny + y * nx)
+        v = torch.where(cap, y, z)
+        shade = torch.where(cap, torch.where(slopes < 0, 1.0, 0.72), lambert) * _pattern(
+            tex, u, v, scale)
+        rgb = [((c * shade).clamp(0, 1) * 255.0 + 0.5).to(torch.int32) for c in (r, g, b)]
+        out["rgb"] = rgb[0] | (rgb[1] << 8) | (rgb[2] << 16)  # packed: no strided stores
     depth = torch.where(hitmask, best * cos_col, INF)
     if depth_mode == "clip":
         depth = depth.clamp(camera.min_depth, camera.max_depth)
     else:
         depth = torch.where((depth < camera.min_depth) | (depth > camera.max_depth), 0.0, depth)
     return dict(
-        rgb=rgb,
+        out,
         depth=depth[..., None],
         semantic_gt=torch.where(hitmask, semantic.long(), BACKGROUND),
         instance_gt=torch.where(hitmask, instance.long(), 0),
@@ -358,7 +364,7 @@ def _overflow_columns(key, bands, count, k: int):
 
 
 def _crowded_columns(table, wide, eb, band, holes, storey_z, building_z, pose, cam_z, storey,
-                     dx, dy, s_top, s_bottom, k: int):
+                     dx, dy, s_top, s_bottom, k: int, colour: bool):
     """:func:`_columns` for the bands ``(eb, band)`` that saw more prisms than the first
     pass held, one band per row, from their prisms ``wide`` (Nb, 1, width), in prism
     order. Compiled on its own, with a dynamic Nb (the number of crowded bands varies),
@@ -368,7 +374,7 @@ def _crowded_columns(table, wide, eb, band, holes, storey_z, building_z, pose, c
     dx, dy = (d.view(bsz, nb, -1)[eb, band] for d in (dx, dy))
     return _columns(rows.gather(2, wide.expand(-1, rows.shape[1], -1))[:, :, None], holes[eb],
                     storey_z[eb], building_z[eb], pose[eb], cam_z[eb], storey[eb], dx, dy,
-                    s_top[0, band, None], s_bottom[0, band, None], k)
+                    s_top[0, band, None], s_bottom[0, band, None], k, colour)
 
 
 def _padded(idx: torch.Tensor, width: int) -> torch.Tensor:
@@ -377,8 +383,11 @@ def _padded(idx: torch.Tensor, width: int) -> torch.Tensor:
 
 
 def _column_chunk(rows, idx, valid, px, py, cz, dx, dy, inv_slope, state):
-    """Composite N single columns (N, H) with their candidates ``idx`` (N, <= K)."""
-    return composite(_candidate_fields(rows, idx, valid, px, py, dx, dy), cz, inv_slope, state)
+    """Composite N single columns (N, H) with their candidates ``idx`` (N, <= K), carrying
+    the attributes ``state`` carries."""
+    colour = len(state[2]) == _ATTRIBUTES
+    return composite(_candidate_fields(rows, idx, valid, px, py, dx, dy, colour), cz,
+                     inv_slope, state)
 
 
 class Renderer:
@@ -387,13 +396,16 @@ class Renderer:
     ``pose`` (B, 3) x, y, yaw; ``cam_z`` (B,) camera height in world z; ``storey`` (B,)
     the storey the camera is on. Returns rgb (B, H, W, 3) uint8, depth (B, H, W, 1)
     metres, semantic_gt / instance_gt (B, H, W) int64 and hit_distance (B, H, W), the
-    horizontal distance to each hit (inf where none). :func:`render` renders once with a
-    fresh renderer.
+    horizontal distance to each hit (inf where none); without ``rgb``, all but rgb
+    (identical, and faster: no colour is carried or shaded). :func:`render` renders once
+    with a fresh renderer.
 
     Args:
         camera: the camera rendered (image size, field of view, depth range).
         settings: the renderer's options.
         compile: if True, ``torch.compile`` the rendering stages (first calls compile).
+        rgb: render the colour image (False: depth and labels only, as a sensor suite
+            without a colour camera).
 
     Examples:
         >>> from torchnav.sim.house import generate_house
@@ -403,11 +415,14 @@ class Renderer:
         ...                          torch.tensor([0]))
         >>> out["rgb"].shape, out["depth"].shape
         (torch.Size([1, 120, 160, 3]), torch.Size([1, 120, 160, 1]))
+        >>> sorted(Renderer(rgb=False)(sb, torch.tensor([[2.0, 2.0, 0.0]]),
+        ...                               torch.tensor([0.88]), torch.tensor([0])))
+        ['depth', 'hit_distance', 'instance_gt', 'semantic_gt']
     """
 
     def __init__(self, camera: Camera = Camera(), settings: RenderSettings = RenderSettings(),
-                 compile: bool = False):
-        self.camera, self.settings = camera, settings
+                 compile: bool = False, rgb: bool = True):
+        self.camera, self.settings, self.rgb = camera, settings, rgb
         self._rays: dict[torch.device, Rays] = {}
         self._band_size: dict[int, int] = {}  # batch -> prisms per band, only grows
         stages = (_columns, _image, _crowded_columns, _column_chunk, _shade, _unpack_rgb,
@@ -462,7 +477,7 @@ class Renderer:
         slopes = rays.slopes[0].view(1, nb, 1, bw), rays.slopes[-1].view(1, nb, 1, bw)
         fields, key, count = self._columns(
             culled.table, sb.holes, sb.storey_z, sb.building_z, pose,
-            cam_z, storey, dx, dy, *slopes, k)
+            cam_z, storey, dx, dy, *slopes, k, self.rgb)
         # copies: views into nonzero's result would guard on their storage offset
         eb, band = (i.clone() for i in torch.nonzero(culled.seen > size, as_tuple=True))
         count = count.view(bsz, nb, bw).index_put((eb, band), torch.zeros((), dtype=count.dtype))
@@ -475,7 +490,7 @@ class Renderer:
                 torch._dynamo.mark_dynamic(t, dim)  # the capacity grows with the houses
             more, key, count = self._crowded_columns(
                 table, wide, eb, band, sb.holes, sb.storey_z, sb.building_z, pose, cam_z,
-                storey, dx, dy, *slopes, k)
+                storey, dx, dy, *slopes, k, self.rgb)
             fields.view(*fields.shape[:3], nb, bw)[:, eb, :, band] = more.transpose(0, 1)
             ob, ow, n, order = _overflow_columns(key, wide, count, k)
             over.append((eb[ob], band[ob] * bw + ow, n, order))
@@ -490,7 +505,8 @@ class Renderer:
             rows = table[ob]
             ray = (pose[ob, 0, None], pose[ob, 1, None], cam_z[ob, None], dx[ob, ow, None],
                    dy[ob, ow, None])
-            state = blank_state((ob.numel(), cam.height), pose.device)
+            state = blank_state((ob.numel(), cam.height), pose.device,
+                                _ATTRIBUTES if self.rgb else 1)
             inv_slope = rays.inv_slope.t()[ow]  # once, not per chunk
             for start in range(0, int(n.max()), k):  # chunks in Python: no recompiles
                 valid = torch.arange(start, start + k, device=n.device) < n
@@ -501,7 +517,8 @@ class Renderer:
                               st.depth_out_of_range)
             for name, val in res.items():
                 out[name][ob, :, ow] = val
-        out["rgb"] = self._unpack_rgb(out["rgb"])
+        if self.rgb:
+            out["rgb"] = self._unpack_rgb(out["rgb"])
         return out
 
 
@@ -516,10 +533,10 @@ def _rows(sb: SceneBatch, a: int, b: int) -> SceneBatch:
 
 
 def render(sb: SceneBatch, pose: torch.Tensor, cam_z: torch.Tensor, storey: torch.Tensor,
-           camera: Camera = Camera(), settings: RenderSettings = RenderSettings()
-           ) -> dict[str, torch.Tensor]:
+           camera: Camera = Camera(), settings: RenderSettings = RenderSettings(),
+           rgb: bool = True) -> dict[str, torch.Tensor]:
     """Render once, eagerly; see :class:`Renderer`."""
-    return Renderer(camera, settings)(sb, pose, cam_z, storey)
+    return Renderer(camera, settings, rgb=rgb)(sb, pose, cam_z, storey)
 
 
 def prim_table(sb: SceneBatch) -> torch.Tensor:
