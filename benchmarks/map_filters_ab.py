@@ -8,8 +8,9 @@ checkout's. Both filter the same (B, m, m) masks, alternating call by call in on
 process, one thread: house-like synthetic ones (walls with doors, specks, an explored
 floor with holes, a house box of 40-65 % of the window per env), or with ``--masks`` a
 ``torch.save``'d ``{"obst": [(B, M, M) bool, ...], "expl": [...]}`` recorded from a run
-(its last entry; m = 240 takes the middle of it). Prints the ms per call of each tree, the
-median ratio with its spread over rounds, checks both give the same masks, and writes
+(its last entry; m = 240 takes the middle of it). One untimed call per tree first (a
+numba kernel's compile or cache load). Prints the ms per call of each tree, the median
+ratio with its spread over rounds, checks both give the same masks, and writes
 ``benchmarks/results/map_filters_ab.txt`` (appending).
 """
 
@@ -93,6 +94,8 @@ def main() -> None:
             obst, expl = house_masks(args.batch, m)
         for name, mask, arg in (("remove_small_blobs", obst, 6), ("close_holes", expl, 3)):
             times = {"base": [], "this": []}
+            for module in (base, this):  # untimed: a numba kernel's compile or cache load
+                getattr(module, name)(mask, arg)
             for _ in range(args.rounds):
                 outs = {}
                 for tree, module in (("base", base), ("this", this)):

@@ -18,8 +18,8 @@
   make the step test unreliable there.
 * ``remove_blobs``: obstacle components (8-connected) of fewer than
   ``min_blob_cells`` cells are dropped from the ``local_map`` the transform writes
-  (found by iterative max-pool label propagation; components touching the window's
-  border are kept, their size is unknown).
+  (a flood fill per component on the CPU, max-pool label propagation elsewhere;
+  components touching the window's border are kept, their size is unknown).
 * ``fill_holes``: a morphological closing (``hole_kernel`` square) of the explored
   channel of the written ``local_map``.
 
@@ -36,6 +36,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
+import numba
+import numpy as np
 import torch
 
 
@@ -212,48 +214,52 @@ def _without_small_blobs_dense(mask: torch.Tensor, min_cells: int) -> torch.Tens
     return mask & ~small.gather(1, idx).view(b, h, w)
 
 
-def remove_small_blobs(mask: torch.Tensor, min_cells: int) -> torch.Tensor:
-    """Return ``mask`` (B, H, W) bool without 8-connected components of < ``min_cells``.
+@numba.njit(cache=True)
+def _clear_small_blobs(mask: np.ndarray, min_cells: int) -> None:
+    """Clear, in place, the 8-connected components of fewer than ``min_cells`` set cells
+    of ``mask`` (B, H, W) bool that touch no border of the window (one flood fill per
+    component, each set cell visited once)."""
+    b, h, w = mask.shape
+    seen = np.zeros((h, w), np.bool_)
+    queue = np.empty(h * w, np.int64)  # a component's cells: done [:head], to do [head:tail]
+    for e in range(b):
+        seen[:] = False
+        for r0 in range(h):
+            for c0 in range(w):
+                if not mask[e, r0, c0] or seen[r0, c0]:
+                    continue
+                seen[r0, c0] = True
+                queue[0], head, tail, border = r0 * w + c0, 0, 1, False
+                while head < tail:
+                    r, c = queue[head] // w, queue[head] % w
+                    head += 1
+                    border |= r == 0 or r == h - 1 or c == 0 or c == w - 1
+                    for rr in range(max(r - 1, 0), min(r + 2, h)):
+                        for cc in range(max(c - 1, 0), min(c + 2, w)):
+                            if mask[e, rr, cc] and not seen[rr, cc]:
+                                seen[rr, cc] = True
+                                queue[tail] = rr * w + cc
+                                tail += 1
+                if tail < min_cells and not border:
+                    for i in range(tail):
+                        mask[e, queue[i] // w, queue[i] % w] = False
 
-    Each cell starts with its own label and takes its neighbourhood's maximum
-    ``min_cells - 2`` times: a component of n < min_cells cells (diameter <= n - 1) then
-    carries one label. A label region whose cells all see only their own label among
-    their neighbours is a whole component, and its size is its cell count. Components
-    on the window's border are kept. On the CPU the labels run over a crop of the
-    occupied cells (outside it every cell is empty, as max-pooling's padding is) and
-    only the set cells are counted.
+
+def remove_small_blobs(mask: torch.Tensor, min_cells: int) -> torch.Tensor:
+    """Return ``mask`` (B, H, W) bool without 8-connected components of < ``min_cells``
+    cells; components on the window's border are kept (their size is unknown).
+
+    On the CPU a flood fill (numba) finds each component. Elsewhere, with no host read:
+    each cell starts with its own label and takes its neighbourhood's maximum
+    ``min_cells - 2`` times, so a component of n < min_cells cells (diameter <= n - 1)
+    then carries one label; a label region whose cells all see only their own label
+    among their neighbours is a whole component, and its size is its cell count.
     """
     if mask.device.type != "cpu":
         return _without_small_blobs_dense(mask, min_cells)
-    b, h, w = mask.shape
-    box = _box_of(mask, 0)
-    if box is None:
-        return mask.clone()
-    hc, wc, r0, c0 = box
-    x = _crop(mask, box).contiguous()
-    cells = x.view(-1).nonzero()[:, 0]  # the set cells: few, the rest is sparse work
-    env, at = cells // (hc * wc), cells % (hc * wc)
-    # labels: each set cell's rank among its env's set cells (int16 where they fit: 5x
-    # faster than int32 here); n is above every label
-    count = torch.bincount(env, minlength=b)
-    n = int(count.amax()) + 1
-    xi = x.to(torch.int16 if n < 2 ** 15 else torch.int32)
-    lab = torch.zeros_like(xi)
-    first = count.cumsum(0) - count
-    lab.view(-1)[cells] = (torch.arange(1, len(cells) + 1, device=mask.device)
-                           - first[env]).to(xi.dtype)
-    lab, hi, lo = _settled(lab, xi, min_cells, n)
-    row = at // wc + torch.tensor(r0, device=mask.device)[env]
-    col = at % wc + torch.tensor(c0, device=mask.device)[env]
-    own = lab.view(-1)[cells]
-    unstable = ((hi.view(-1)[cells] != own) | (lo.view(-1)[cells] != own)
-                | (row == 0) | (row == h - 1) | (col == 0) | (col == w - 1))
-    _, region, size = torch.unique(own + env * n, return_inverse=True, return_counts=True)
-    bad = torch.zeros_like(size, dtype=torch.bool)
-    bad[region[unstable]] = True
-    kept = x.clone()
-    kept.view(-1)[cells[(size < min_cells)[region] & ~bad[region]]] = False
-    return _uncrop(kept, box, mask.shape)
+    out = mask.clone()
+    _clear_small_blobs(out.numpy(), min_cells)
+    return out
 
 
 def close_holes(mask: torch.Tensor, kernel: int) -> torch.Tensor:
