@@ -78,7 +78,7 @@ def test_a_slimmed_batch_steps_like_the_full_one(store):
     ac = ActorCritic(spec)
     tf, ts = full.reset(), slim.reset()
     assert not set(heavy) & set(ts.keys())
-    assert "rgb" not in tf.keys()  # the gt detector reads no colour image: none rendered
+    assert "rgb" not in tf  # the gt detector reads no colour image: none rendered
     for _ in range(3):
         tf = full.step_mdp(full.step(ac.act(tf, sample=False)))
         ts = slim.step_mdp(slim.step(ac.act(ts, sample=False)))
