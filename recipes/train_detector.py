@@ -16,8 +16,9 @@ frames are cached under ``--cache``. The checkpoint is written atomically every
 the same ``--out`` resumes from it; ``--out`` itself is written once training and the
 val evaluation end, without the optimiser state, so a run that uses it never reads a
 half-trained net (a rerun with more ``--steps`` continues from its weights). The final
-checkpoint's manifest holds the val mIoU; the per-category table is printed and, with
-``--table``, appended to a text file.
+checkpoint's manifest holds the val mIoU; the per-category table is printed, written
+beside the checkpoint (``<out>.quality.json``, which the study shows beside the
+detector's rows) and, with ``--table``, appended to a text file.
 
     python recipes/train_detector.py --domain B --out outputs/detector_B.pt --steps 300
     python recipes/train_detector.py --architecture maskrcnn_resnet50_fpn \
@@ -37,6 +38,7 @@ from tqdm import tqdm
 
 from torchnav.perception.detector import Detector
 from torchnav.perception.detector_frames import cached_frames
+from torchnav.perception.detector_quality import write_quality
 from torchnav.perception.instance_targets import instance_targets
 from torchnav.perception.learned_detector import (
     ARCHITECTURES,
@@ -86,12 +88,16 @@ def format_table(title: str, scores: dict) -> str:
     return "\n".join(rows) + "\n"
 
 
-def print_table(table: str, path: str | None) -> None:
-    """Print a quality table and, with a ``path``, append it to that text file."""
+def report_quality(checkpoint: Path, title: str, scores: dict, path: str | None) -> None:
+    """Print the quality table of ``checkpoint``, append it to ``path`` (if given) and
+    write it beside the checkpoint (:func:`~torchnav.perception.detector_quality.
+    write_quality`), where the study reads it."""
+    table = format_table(title, scores)
     print(table)
     if path:
         with open(path, "a") as f:
             f.write(table + "\n")
+    write_quality(checkpoint, title, scores)
 
 
 def load_matching(net: torch.nn.Module, path: str) -> None:
@@ -191,11 +197,10 @@ def train(args: argparse.Namespace) -> None:
     manifest["val_miou"] = round(float(scores["miou"]), 4)
     save_checkpoint(out, net, manifest, step=args.steps)  # weights only: a third the size
     progress.unlink()
-    table = format_table(f"{out.name}: {args.architecture} trained on domain {args.domain} "
-                         f"({args.frames} frames, {args.steps} steps x {args.batch}), "
-                         f"evaluated on {args.val_frames} val frames of domain "
-                         f"{args.val_domain}", scores)
-    print_table(table, args.table)
+    report_quality(out, f"{out.name}: {args.architecture} trained on domain {args.domain} "
+                   f"({args.frames} frames, {args.steps} steps x {args.batch}), evaluated "
+                   f"on {args.val_frames} val frames of domain {args.val_domain}", scores,
+                   args.table)
 
 
 def add_data_arguments(p: argparse.ArgumentParser) -> None:

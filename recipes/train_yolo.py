@@ -38,8 +38,7 @@ from train_detector import (  # noqa: E402
     add_data_arguments,
     cached_frames,
     evaluate,
-    format_table,
-    print_table,
+    report_quality,
 )
 
 from torchnav.perception.dataset_export import write_yolo_dataset  # noqa: E402
@@ -107,12 +106,11 @@ def train(args: argparse.Namespace) -> None:
     if detector.label_map.tolist() != list(range(len(detector.names))):
         raise RuntimeError(f"{out}: class names {detector.names} are not torchnav's categories")
     scores = evaluate(detector, val)
-    table = format_table(f"{out.name}: {args.model} trained by ultralytics on domain "
-                         f"{args.domain} ({args.frames} frames, {args.epochs} epochs max, "
-                         f"{args.hours} h max, imgsz {args.imgsz}), evaluated on "
-                         f"{args.val_frames} val frames of domain {args.val_domain} at "
-                         f"score {args.score_threshold}", scores)
-    print_table(table, args.table)
+    report_quality(out, f"{out.name}: {args.model} trained by ultralytics on domain "
+                   f"{args.domain} ({args.frames} frames, {args.epochs} epochs max, "
+                   f"{args.hours} h max, imgsz {args.imgsz}), evaluated on "
+                   f"{args.val_frames} val frames of domain {args.val_domain} at "
+                   f"score {args.score_threshold}", scores, args.table)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -8,6 +8,7 @@ import shutil
 from pathlib import Path
 
 import pytest
+import torch
 
 from torchnav.sim.house import GENERATOR_VERSION
 from torchnav.study.findings import (
@@ -161,6 +162,26 @@ def test_a_row_or_difference_of_tied_episodes_gets_the_rule_of_three_interval(tm
     assert d["mean"] == 0.0 and d["ci"] == pytest.approx(3 / 50)
     md = write_table(table, list(r.values()), "rule", tmp_path / "out")
     assert "| ref |  | 50 | 100.0 ±6.0/6.0 [" in md and "+0.0 ±6.0/6.0" in md
+
+
+def test_a_detector_row_shows_the_quality_written_beside_its_checkpoint(tmp_path):
+    from torchnav.perception.detector_quality import write_quality
+    from torchnav.perception.learned_detector import LABELS
+
+    rated, unrated = tmp_path / "a.pt", tmp_path / "b.pt"
+    iou = torch.zeros(len(LABELS))
+    iou[1] = 0.5  # couch
+    write_quality(rated, "a.pt: test", {"miou": torch.tensor(0.25), "iou": iou})
+    table = parse_table("t", {"title": "T", "paper_table": "1", "reference": "gt", "rows": {
+        "gt": {"eval": ["detector=gt"]},
+        "a": {"eval": ["detector=learned", f"detector.options.checkpoint={rated}"]},
+        "b": {"eval": ["detector=learned", f"detector.options.checkpoint={unrated}"]}}})
+    rows = table_rows(table, {}, {}, {})
+    assert "detector_quality" not in rows[0]
+    md = write_table(table, rows, "rule", tmp_path / "out")
+    assert ("- a: val mIoU 0.250; IoU of the goal categories: chair 0.00, couch 0.50, "
+            "potted plant 0.00") in md
+    assert f"- b: not measured: python recipes/detector_quality.py --checkpoint {unrated}" in md
 
 
 def test_a_row_sharing_no_episode_with_its_reference_is_written_as_such(tmp_path):

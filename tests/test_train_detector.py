@@ -1,4 +1,5 @@
-"""recipes/train_detector.py: frames of the asked domain, checkpoint manifest, resume."""
+"""recipes/train_detector.py: frames of the asked domain, checkpoint manifest, resume; the
+quality file beside the checkpoint (and recipes/detector_quality.py)."""
 
 import importlib.util
 from pathlib import Path
@@ -10,6 +11,7 @@ from torchvision.models.detection import maskrcnn_resnet50_fpn
 from torchnav.categories import BACKGROUND
 from torchnav.perception.detect import Detect
 from torchnav.perception.detector_frames import render_frames
+from torchnav.perception.detector_quality import read_quality
 from torchnav.perception.learned_detector import LABELS
 from torchnav.perception.maskrcnn_detector import FINETUNED_LABELS
 from torchnav.sim.camera import Camera
@@ -19,6 +21,10 @@ _spec = importlib.util.spec_from_file_location("train_detector",
                                                ROOT / "recipes" / "train_detector.py")
 td = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(td)
+_spec = importlib.util.spec_from_file_location("detector_quality",
+                                               ROOT / "recipes" / "detector_quality.py")
+dq = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(dq)
 
 
 def test_render_frames_shapes():
@@ -74,6 +80,15 @@ def test_train_writes_manifest_and_resumes(tmp_path, capsys):
     assert "AdamW starts afresh" in capsys.readouterr().out
     assert torch.load(out, weights_only=True)["step"] == 4
     assert table.read_text().count("mIoU") == 3
+    quality = read_quality(out)  # written beside the checkpoint, for the study
+    assert quality["miou"] == torch.load(out, weights_only=True)["manifest"]["val_miou"]
+    assert quality["title"].startswith("det.pt: lraspp_mobilenet_v3_large trained on domain B")
+    out.with_name("det.pt.quality.json").unlink()  # measured again, by the quality recipe
+    dq.main(["--checkpoint", str(out), "--val-frames", "4", "--width", "32", "--height",
+             "24", "--cache", str(cache), "--table", str(table)])
+    assert read_quality(out)["miou"] == quality["miou"]
+    assert "learned backend, trained on domain B, evaluated on 4" in read_quality(out)["title"]
+    assert table.read_text().count("mIoU") == 4
 
 
 def _train(args: list[str]) -> None:

@@ -59,6 +59,9 @@ def test_trains_offline_into_a_backend_checkpoint(tmp_path, monkeypatch, capsys)
     assert detector.names == dict(enumerate(CATEGORIES))
     assert detector(torch.zeros(1, 24, 32, 3, dtype=torch.uint8)).shape == (1, 24, 32)
     assert table.read_text().count("mIoU") == 2
+    from torchnav.perception.detector_quality import read_quality
+
+    assert read_quality(out)["title"].startswith("yolo.pt: yolo11n-seg.yaml trained by")
     labels = (cache / "yolo_A8_A4_32x24_s0" / "labels" / "train" / "000000.txt").read_text()
     assert labels.startswith("5 ")  # the tv, as torchnav's category id
     from ultralytics import settings

@@ -10,8 +10,9 @@ study resumes:
 
 Per run folder it copies ``config.json`` and ``episodes.jsonl``; a file is copied only
 where the destination lacks it or holds fewer complete lines (a records file only
-grows), so neither direction loses episodes. Checkpoints (``outputs/detector_*.pt``)
-are copied where the destination lacks them and refused where both differ. ``save``
+grows), so neither direction loses episodes. Checkpoints (``outputs/detector_*.pt``,
+the YOLO one) are copied where the destination lacks them and refused where both
+differ; their quality files (``<checkpoint>.quality.json``) where they differ. ``save``
 also keeps each PPO training's learning curve (``outputs/study/train/<run>/``: its
 ``config.json``, ``curve.png`` and logged scalars, where it has logged more iterations
 than the copy), not its weights (a ViT-Base policy is 350 MB): ``restore`` leaves them,
@@ -53,10 +54,17 @@ def copy_runs(src: Path, dst: Path) -> int:
 
 
 def copy_checkpoints(src: Path, dst: Path) -> int:
-    """Copy the detector checkpoints ``dst`` lacks; raise if both hold different ones."""
+    """Copy the detector checkpoints ``dst`` lacks (raise if both hold different ones) and
+    their quality files where they differ (a quality file is a reading: the copied one
+    wins)."""
     copied = 0
     for name in CHECKPOINTS:
         a, b = src / name, dst / name
+        qa, qb = src / f"{name}.quality.json", dst / f"{name}.quality.json"
+        if qa.exists() and not (qb.exists() and filecmp.cmp(qa, qb, shallow=False)):
+            dst.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(qa, qb)
+            copied += 1
         if not a.exists():
             continue
         if b.exists() and not filecmp.cmp(a, b, shallow=False):

@@ -14,9 +14,11 @@ from __future__ import annotations
 
 import csv
 import json
+from collections.abc import Sequence
 from pathlib import Path
 
 from torchnav.eval.metrics import METRIC_NAMES
+from torchnav.perception.detector_quality import quality_line, read_quality
 from torchnav.study.paper_values import paper_value
 from torchnav.study.row_results import (
     FRACTIONS,
@@ -66,6 +68,16 @@ def _paired(terms, metric: str) -> dict:
             "p": d["p"], "won": d["won"], "lost": d["lost"], "episodes": n}
 
 
+def detector_checkpoint(overrides: Sequence[str]) -> str | None:
+    """Return the detector checkpoint a row's eval overrides name, or None.
+
+    >>> detector_checkpoint(["policy=corner", "detector.options.checkpoint=outputs/a.pt"])
+    'outputs/a.pt'
+    """
+    key = "detector.options.checkpoint="
+    return next((o[len(key):] for o in overrides if o.startswith(key)), None)
+
+
 def table_rows(table: Table, rows: dict[str, RowData], init: dict[str, RowData],
                states: dict[str, str]) -> list[dict]:
     """Return one dict per row of ``table`` (its figures where it has results)."""
@@ -75,6 +87,12 @@ def table_rows(table: Table, rows: dict[str, RowData], init: dict[str, RowData],
              "state": states.get(row.name, ""), "reference": table.reference_of(row)}
         for c in COLUMNS:
             r[f"paper_{c}"] = paper_value(table.paper_table, row.paper, c)
+        checkpoint = detector_checkpoint(row.eval)
+        if checkpoint is not None:
+            quality = read_quality(checkpoint)
+            r["detector_quality"] = (quality_line(quality) if quality else
+                                     f"not measured: python recipes/detector_quality.py "
+                                     f"--checkpoint {checkpoint} --backend ...")
         data = rows.get(row.name)
         if data is not None:
             r["episodes"] = len(data.episodes)
@@ -150,6 +168,11 @@ def table_markdown(table: Table, rows: list[dict], rule: str) -> str:
         cells += [diff_cell(r.get(k), n) for k in ("vs_ref_SR", "vs_ref_SPL", "learning_SR")]
         body.append(cells)
     lines += markdown_grid(head, body)
+    rated = [r for r in rows if "detector_quality" in r]
+    if rated:
+        lines += ["", "Detector quality on held-out val-house frames (`<checkpoint>.quality.json`"
+                  ", written by the training recipe or `recipes/detector_quality.py`):", ""]
+        lines += [f"- {r['label']}: {r['detector_quality']}" for r in rated]
     return "\n".join(lines)
 
 
