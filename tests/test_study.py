@@ -174,14 +174,19 @@ def test_a_detector_row_shows_the_quality_written_beside_its_checkpoint(tmp_path
     write_quality(rated, "a.pt: test", {"miou": torch.tensor(0.25), "iou": iou})
     table = parse_table("t", {"title": "T", "paper_table": "1", "reference": "gt", "rows": {
         "gt": {"eval": ["detector=gt"]},
-        "a": {"eval": ["detector=learned", f"detector.options.checkpoint={rated}"]},
-        "b": {"eval": ["detector=learned", f"detector.options.checkpoint={unrated}"]}}})
+        "a": {"eval": ["detector=learned", f"detector.options.checkpoint={rated}"],
+              "label": "A"},
+        "a2": {"eval": ["detector=learned", f"detector.options.checkpoint={rated}",
+                        "mapping=m240"], "label": "A2"},
+        "b": {"eval": ["detector=learned", f"detector.options.checkpoint={unrated}"],
+              "label": "B"}}})
     rows = table_rows(table, {}, {}, {})
     assert "detector_quality" not in rows[0]
     md = write_table(table, rows, "rule", tmp_path / "out")
-    assert ("- a: val mIoU 0.250; IoU of the goal categories: chair 0.00, couch 0.50, "
-            "potted plant 0.00") in md
-    assert f"- b: not measured: python recipes/detector_quality.py --checkpoint {unrated}" in md
+    assert (f"- `{rated}` (A, A2): a.pt: test: val mIoU 0.250; IoU of the goal categories: "
+            "chair 0.00, couch 0.50, potted plant 0.00") in md  # once per checkpoint
+    assert (f"- `{unrated}` (B): not measured (python recipes/detector_quality.py "
+            f"--checkpoint {unrated}") in md
 
 
 def test_a_row_sharing_no_episode_with_its_reference_is_written_as_such(tmp_path):

@@ -90,9 +90,10 @@ def table_rows(table: Table, rows: dict[str, RowData], init: dict[str, RowData],
         checkpoint = detector_checkpoint(row.eval)
         if checkpoint is not None:
             quality = read_quality(checkpoint)
-            r["detector_quality"] = (quality_line(quality) if quality else
-                                     f"not measured: python recipes/detector_quality.py "
-                                     f"--checkpoint {checkpoint} --backend ...")
+            r["detector_checkpoint"] = checkpoint
+            r["detector_quality"] = (f"{quality['title']}: {quality_line(quality)}" if quality
+                                     else "not measured (python recipes/detector_quality.py "
+                                     f"--checkpoint {checkpoint} --backend ...)")
         data = rows.get(row.name)
         if data is not None:
             r["episodes"] = len(data.episodes)
@@ -168,11 +169,15 @@ def table_markdown(table: Table, rows: list[dict], rule: str) -> str:
         cells += [diff_cell(r.get(k), n) for k in ("vs_ref_SR", "vs_ref_SPL", "learning_SR")]
         body.append(cells)
     lines += markdown_grid(head, body)
-    rated = [r for r in rows if "detector_quality" in r]
+    rated = {r["detector_checkpoint"]: r["detector_quality"] for r in rows
+             if "detector_checkpoint" in r}
     if rated:
         lines += ["", "Detector quality on held-out val-house frames (`<checkpoint>.quality.json`"
                   ", written by the training recipe or `recipes/detector_quality.py`):", ""]
-        lines += [f"- {r['label']}: {r['detector_quality']}" for r in rated]
+        for checkpoint, quality in rated.items():
+            users = ", ".join(r["label"] for r in rows if r.get("detector_checkpoint") ==
+                              checkpoint)
+            lines.append(f"- `{checkpoint}` ({users}): {quality}")
     return "\n".join(lines)
 
 
