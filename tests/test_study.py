@@ -177,14 +177,15 @@ def test_a_detector_row_shows_the_quality_written_beside_its_checkpoint(tmp_path
         "a": {"eval": ["detector=learned", f"detector.options.checkpoint={rated}"],
               "label": "A"},
         "a2": {"eval": ["detector=learned", f"detector.options.checkpoint={rated}",
-                        "mapping=m240"], "label": "A2"},
+                        "+detector.options.score_threshold=0.5"], "label": "A2"},
         "b": {"eval": ["detector=learned", f"detector.options.checkpoint={unrated}"],
               "label": "B"}}})
     rows = table_rows(table, {}, {}, {})
     assert "detector_quality" not in rows[0]
     md = write_table(table, rows, "rule", tmp_path / "out")
-    assert (f"- `{rated}` (A, A2): a.pt: test: val mIoU 0.250; IoU of the goal categories: "
-            "chair 0.00, couch 0.50, potted plant 0.00") in md  # once per checkpoint
+    assert (f"- `{rated}` (A, A2 [with score_threshold=0.5: not the measured setting]): a.pt: "
+            "test: val mIoU 0.250; IoU of the goal categories: chair 0.00, couch 0.50, "
+            "potted plant 0.00") in md  # once per checkpoint, naming the rows' other options
     assert (f"- `{unrated}` (B): not measured (python recipes/detector_quality.py "
             f"--checkpoint {unrated}") in md
 

@@ -91,6 +91,9 @@ def table_rows(table: Table, rows: dict[str, RowData], init: dict[str, RowData],
         if checkpoint is not None:
             quality = read_quality(checkpoint)
             r["detector_checkpoint"] = checkpoint
+            r["detector_options"] = [o.lstrip("+").removeprefix("detector.options.")
+                                     for o in row.eval if o.lstrip("+").startswith(
+                                         "detector.options.") and "checkpoint=" not in o]
             r["detector_quality"] = (f"{quality['title']}: {quality_line(quality)}" if quality
                                      else "not measured (python recipes/detector_quality.py "
                                      f"--checkpoint {checkpoint} --backend ...)")
@@ -175,8 +178,9 @@ def table_markdown(table: Table, rows: list[dict], rule: str) -> str:
         lines += ["", "Detector quality on held-out val-house frames (`<checkpoint>.quality.json`"
                   ", written by the training recipe or `recipes/detector_quality.py`):", ""]
         for checkpoint, quality in rated.items():
-            users = ", ".join(r["label"] for r in rows if r.get("detector_checkpoint") ==
-                              checkpoint)
+            users = ", ".join(r["label"] + (f" [with {', '.join(r['detector_options'])}: not the "
+                                            "measured setting]" if r["detector_options"] else "")
+                              for r in rows if r.get("detector_checkpoint") == checkpoint)
             lines.append(f"- `{checkpoint}` ({users}): {quality}")
     return "\n".join(lines)
 
