@@ -68,14 +68,17 @@ def _paired(terms, metric: str) -> dict:
             "p": d["p"], "won": d["won"], "lost": d["lost"], "episodes": n}
 
 
-def detector_checkpoint(overrides: Sequence[str]) -> str | None:
-    """Return the detector checkpoint a row's eval overrides name, or None.
+def detector_options(overrides: Sequence[str]) -> dict[str, str]:
+    """Return the ``detector.options.<name>=<value>`` overrides of a row's eval (with or
+    without hydra's leading ``+``) as a dict.
 
-    >>> detector_checkpoint(["policy=corner", "detector.options.checkpoint=outputs/a.pt"])
-    'outputs/a.pt'
+    >>> detector_options(["policy=corner", "detector.options.checkpoint=outputs/a.pt",
+    ...                   "+detector.options.score_threshold=0.5"])
+    {'checkpoint': 'outputs/a.pt', 'score_threshold': '0.5'}
     """
-    key = "detector.options.checkpoint="
-    return next((o[len(key):] for o in overrides if o.startswith(key)), None)
+    key = "detector.options."
+    return dict(o.lstrip("+")[len(key):].split("=", 1) for o in overrides
+                if o.lstrip("+").startswith(key))
 
 
 def table_rows(table: Table, rows: dict[str, RowData], init: dict[str, RowData],
@@ -87,13 +90,12 @@ def table_rows(table: Table, rows: dict[str, RowData], init: dict[str, RowData],
              "state": states.get(row.name, ""), "reference": table.reference_of(row)}
         for c in COLUMNS:
             r[f"paper_{c}"] = paper_value(table.paper_table, row.paper, c)
-        checkpoint = detector_checkpoint(row.eval)
+        options = detector_options(row.eval)
+        checkpoint = options.pop("checkpoint", None)
         if checkpoint is not None:
             quality = read_quality(checkpoint)
             r["detector_checkpoint"] = checkpoint
-            r["detector_options"] = [o.lstrip("+").removeprefix("detector.options.")
-                                     for o in row.eval if o.lstrip("+").startswith(
-                                         "detector.options.") and "checkpoint=" not in o]
+            r["detector_options"] = [f"{k}={v}" for k, v in options.items()]
             r["detector_quality"] = (f"{quality['title']}: {quality_line(quality)}" if quality
                                      else "not measured (python recipes/detector_quality.py "
                                      f"--checkpoint {checkpoint} --backend ...)")
