@@ -13,7 +13,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "torchnav"
 LAYERS = (
     {"__init__", "keys", "categories", "reset_mask", "colors", "map_channels", "stateful",
-     "env_layers"},
+     "env_layers", "byte_kernels", "row_reset_env"},
     {"sim"},
     {"perception"},
     {"nav", "enhance", "rewards"},

@@ -53,6 +53,7 @@ from torchnav.perception.semantic_map import SemanticMap
 from torchnav.policy.actor_critic import PolicySpec
 from torchnav.policy.frontier_candidates import FrontierCandidates
 from torchnav.rewards import ObjectNavReward
+from torchnav.row_reset_env import RowResetEnv
 from torchnav.sim.env import ObjectNavEnv
 from torchnav.sim.episode_source import EpisodeSource
 from torchnav.sim.render_rgbd import RenderRGBD
@@ -218,8 +219,8 @@ def navigation_env(options: NavigationOptions, top: Sequence[Transform] = (),
         DynamicGoalSelection() if o.dynamic_goal else None,
     ]
     # .to: a learned detector's weights go where the frames are
-    low = TransformedEnv(base, Compose(*[t for t in stages if t is not None]).to(device))
-    return TransformedEnv(MacroStep(low, o.macro_steps),
+    low = RowResetEnv(base, Compose(*[t for t in stages if t is not None]).to(device))
+    return RowResetEnv(MacroStep(low, o.macro_steps),
                           Compose(GoalToWorld(o.map_size), *top).to(device))
 
 

@@ -40,6 +40,7 @@ from tensordict import TensorDictBase
 from torchrl.data import Binary, Composite, Unbounded
 
 from torchnav import keys
+from torchnav.byte_kernels import rows_any, rows_where, true_cells
 from torchnav.categories import GOAL_CATEGORIES
 from torchnav.map_channels import OBSTACLE, PAST, category_channel
 from torchnav.nav.dilation import disk_dilation
@@ -237,14 +238,14 @@ class LocalPlanner(StatefulTransform):
         ids = torch.tensor(GOAL_CATEGORIES, device=lm.device)[goal_cat]
         cat = lm[rows, category_channel(ids)]  # uint8 0/1, as the map
         found = cat.flatten(1).amax(1) > 0
-        redo = found & (cat != self.category_cells).flatten(1).any(1)
+        redo = found & rows_any(cat != self.category_cells)
         if bool(redo.any()):
             self.category_cells[redo] = cat[redo]
             self.category_goal[redo] = disk_dilation(cat[redo], self.goal_r)
         point = torch.zeros(b, m, m, dtype=torch.bool, device=lm.device)
         rc = goal_rc.clamp(0, m - 1)
         point[rows, rc[:, 0], rc[:, 1]] = True
-        return torch.where(found[:, None, None], self.category_goal, point), found
+        return rows_where(found, self.category_goal, point), found
 
     def _needs_plan(self, trav: torch.Tensor, goal: torch.Tensor, here: torch.Tensor,
                     moved: torch.Tensor) -> torch.Tensor:
@@ -253,7 +254,7 @@ class LocalPlanner(StatefulTransform):
         b = trav.shape[0]
         rows = torch.arange(b, device=trav.device)
         d_here = self.field[rows, here[:, 0], here[:, 1]]
-        env, r, c = (trav != self.planned_traversable).nonzero(as_tuple=True)  # the changed cells
+        env, r, c = true_cells(trav != self.planned_traversable)  # the changed cells
         through = torch.hypot((r - here[env, 0]).float(), (c - here[env, 1]).float()) \
             * self.res + self.field[env, r, c]
         bound = d_here[env] + self.slack
@@ -262,7 +263,7 @@ class LocalPlanner(StatefulTransform):
         risky = torch.zeros(b, dtype=torch.bool, device=trav.device)
         risky[env[hit]] = True
         past_limit = d_here + self.slack + 2 * self.res > self.search_limit
-        stale = (goal != self.goal_cells).flatten(1).any(1) | moved | ~torch.isfinite(d_here) \
+        stale = rows_any(goal != self.goal_cells) | moved | ~torch.isfinite(d_here) \
             | past_limit
         return stale | risky
 

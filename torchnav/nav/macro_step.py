@@ -26,6 +26,7 @@ from torchrl.data import Unbounded
 from torchrl.envs import EnvBase
 
 from torchnav import keys
+from torchnav.row_reset_env import merged_rows
 
 
 class MacroStep(EnvBase):
@@ -85,7 +86,7 @@ class MacroStep(EnvBase):
             last = self._last.keys(True, True)
             common = [k for k in out.keys(True, True) if k in last]
             mask = partial.reshape(self.batch_size)
-            kept = out.select(*common).where(mask, self._last.select(*common))
+            kept = merged_rows(mask, out.select(*common), self._last.select(*common))
             self._last = out.clone(False).update(kept)
         return out.set(keys.MACRO_STEPS, torch.zeros_like(out[keys.EPISODE_STEPS]))
 

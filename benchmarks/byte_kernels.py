@@ -1,0 +1,90 @@
+"""The byte kernels against the torch calls they stand in for, on the map shapes.
+
+    python benchmarks/byte_kernels.py                # B = 16, M = 240 and 480, 1 thread
+
+Times ``torch.where`` with a per-env mask against ``rows_where`` (a partial reset's merge
+of the (B, C, M, M) uint8 local map; the planner's (B, M, M) bool goal choice), a bool
+row ``any`` against ``rows_any`` and ``nonzero`` against ``true_cells`` (a few changed
+cells of a (B, M, M) grid), interleaved call by call, checks each pair returns equal
+tensors, and writes ``benchmarks/results/byte_kernels.txt``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import time
+from pathlib import Path
+
+import torch
+
+from torchnav.byte_kernels import rows_any, rows_where, true_cells
+
+RESULTS = Path(__file__).parent / "results" / "byte_kernels.txt"
+
+
+def cases(b: int, m: int) -> dict:
+    """Return name -> (torch call, byte kernel) on inputs of the maps' shapes."""
+    g = torch.Generator().manual_seed(0)
+    local = torch.randint(0, 2, (b, 20, m, m), generator=g, dtype=torch.uint8)
+    fresh = torch.zeros_like(local)
+    reset = torch.zeros(b, dtype=torch.bool)
+    reset[3] = True
+    grid = torch.rand(b, m, m, generator=g) > 0.5
+    point = torch.zeros_like(grid)
+    found = ~reset
+    changed = torch.rand(b, m, m, generator=g) > 0.9995
+    return {
+        f"merge uint8 (B, 20, {m}, {m})": (
+            lambda: torch.where(~reset[:, None, None, None], local, fresh),
+            lambda: rows_where(~reset, local, fresh)),
+        f"choose bool (B, {m}, {m})": (
+            lambda: torch.where(found[:, None, None], grid, point),
+            lambda: rows_where(found, grid, point)),
+        f"any per env (B, {m}, {m})": (
+            lambda: changed.flatten(1).any(1), lambda: rows_any(changed)),
+        f"nonzero (B, {m}, {m}), 0.05 % set": (
+            lambda: changed.nonzero(as_tuple=True), lambda: true_cells(changed)),
+    }
+
+
+def same(a, b) -> bool:
+    if isinstance(a, tuple):
+        return all(torch.equal(x, y) for x, y in zip(a, b, strict=True))
+    return torch.equal(a, b)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--batch", type=int, default=16)
+    ap.add_argument("--sizes", type=int, nargs="+", default=[240, 480])
+    ap.add_argument("--calls", type=int, default=30)
+    ap.add_argument("--threads", type=int, default=1)
+    args = ap.parse_args()
+    torch.set_num_threads(args.threads)
+    lines = [f"# byte kernels against torch ({time.strftime('%Y-%m-%d %H:%M')}, "
+             f"{os.uname().machine}, {args.threads} thread(s), torch {torch.__version__}, "
+             f"B = {args.batch}; median ms of {args.calls} interleaved calls)", "",
+             "| operation | torch ms | byte kernel ms | speed-up | equal |",
+             "|---|---|---|---|---|"]
+    for m in args.sizes:
+        for name, (ref, ours) in cases(args.batch, m).items():
+            times = {"ref": [], "ours": []}
+            for _ in range(args.calls):
+                for key, fn in (("ref", ref), ("ours", ours)):
+                    t0 = time.perf_counter()
+                    fn()
+                    times[key].append(time.perf_counter() - t0)
+            r, o = (statistics.median(times[k]) * 1e3 for k in ("ref", "ours"))
+            equal = same(ref(), ours())
+            lines.append(f"| {name} | {r:.2f} | {o:.2f} | {r / o:.1f}x | {equal} |")
+    text = "\n".join(lines)
+    print(text)
+    RESULTS.parent.mkdir(exist_ok=True)
+    with RESULTS.open("a") as f:
+        f.write(text + "\n\n")
+
+
+if __name__ == "__main__":
+    main()
