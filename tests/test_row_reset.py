@@ -6,7 +6,7 @@ import torch
 from tensordict import TensorDict
 from torchrl.envs import TransformedEnv
 
-from torchnav.byte_kernels import rows_any, rows_where, true_cells
+from torchnav.byte_kernels import rows_any, rows_differ, rows_where, true_cells
 from torchnav.chains import NavigationOptions, goal_policy, navigation_env
 from torchnav.env_layers import env_layers
 from torchnav.row_reset_env import RowResetEnv, merged_rows
@@ -29,6 +29,11 @@ def test_rows_any_and_true_cells_match_torch():
     x = torch.rand(4, 16, 24, generator=g) > 0.97
     x[2] = False
     assert rows_any(x).tolist() == x.flatten(1).any(1).tolist() == [True, True, False, True]
+    y = x.clone()
+    y[1, 4, 5] ^= True
+    for a, b in ((x, y), (x.to(torch.uint8), y.to(torch.uint8)), (x.float(), y.float())):
+        assert rows_differ(a, b).tolist() == (a != b).flatten(1).any(1).tolist() \
+            == [False, True, False, False]
     for grid in (x, x[:, 1:], x[1:, 3:, 5:], torch.zeros(3, 8, dtype=torch.bool)):
         got, ref = true_cells(grid), grid.nonzero(as_tuple=True)
         assert len(got) == len(ref) == grid.dim()

@@ -2,11 +2,13 @@
 
 On the CPU (torch 2.14, AVX2, one thread) ``torch.where`` over uint8/bool tensors runs at
 4-10 ns per element, about ten times a copy; a bool ``any`` along a row and ``nonzero``
-are 20-40x slower than the same scan of a uint8 or int64 view. The maps and planner grids
-are uint8/bool (B, C, M, M), and a partial reset merging them, a planner choosing per env
-between two grids or looking for changed cells pays that on every call. These functions
-return exactly what the torch calls return, with vectorised bitwise ops on byte views;
-other dtypes use the torch call itself. All are batched and device-agnostic.
+are 20-40x slower than the same scan of a uint8 or int64 view, and a comparison writing
+bool from another dtype (``x > 0``, ``a != b``) is 10x slower than ``x.bool()``. The maps
+and planner grids are uint8/bool (B, C, M, M), and a partial reset merging them, a
+planner choosing per env between two grids or looking for changed cells pays that on
+every call. These functions return exactly what the torch calls return, with vectorised
+bitwise ops on byte views; other dtypes use the torch call itself. All are batched and
+device-agnostic.
 
 >>> import torch
 >>> mask = torch.tensor([True, False])
@@ -15,6 +17,8 @@ other dtypes use the torch call itself. All are batched and device-agnostic.
 [[1, 1, 1], [0, 0, 0]]
 >>> rows_any(torch.tensor([[False, True], [False, False]])).tolist()
 [True, False]
+>>> rows_differ(a, torch.tensor([[1, 1, 1], [0, 2, 0]], dtype=torch.uint8)).tolist()
+[False, True]
 >>> [t.tolist() for t in true_cells(torch.eye(8, dtype=torch.bool)[:3])]
 [[0, 1, 2], [0, 1, 2]]
 """
@@ -47,9 +51,17 @@ def rows_where(mask: torch.Tensor, a: torch.Tensor, b: torch.Tensor) -> torch.Te
 
 
 def rows_any(x: torch.Tensor) -> torch.Tensor:
-    """Return ``x.flatten(1).any(1)`` for a bool ``x`` (B, ...): whether each row holds a
-    True."""
+    """Return ``x.flatten(1).any(1)`` for a bool or byte ``x`` (B, ...): whether each row
+    holds a nonzero."""
     return _rows_bytes(x).amax(1) > 0
+
+
+def rows_differ(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """Return ``(a != b).flatten(1).any(1)`` for ``a``, ``b`` of one shape (B, ...): whether
+    each env's rows differ anywhere (byte tensors: an xor, no bool comparison)."""
+    if a.dtype not in BYTE_DTYPES or a.dtype != b.dtype or a.shape != b.shape:
+        return (a != b).flatten(1).any(1)
+    return rows_any(torch.bitwise_xor(_rows_bytes(a), _rows_bytes(b)))
 
 
 def true_cells(x: torch.Tensor) -> tuple[torch.Tensor, ...]:

@@ -58,8 +58,8 @@ def _best_per_plane(score: np.ndarray, plane: np.ndarray, planes: int) -> np.nda
 
 def frontier_map(local_map: torch.Tensor, obstacle_dilation: int = 2) -> torch.Tensor:
     """Return (B, M, M) bool frontier cells of a (B, C, M, M) semantic map."""
-    explored = local_map[:, EXPLORED] > 0
-    obstacle = local_map[:, OBSTACLE] > 0
+    explored = local_map[:, EXPLORED].bool()  # not > 0: 10x slower on the CPU
+    obstacle = local_map[:, OBSTACLE].bool()
     free = (explored & ~obstacle).cpu().numpy()
     labels, n = ndimage.label(free, structure=_PLANE4)
     sizes = np.bincount(labels.ravel(), minlength=n + 1).astype(np.float64)

@@ -40,7 +40,7 @@ from tensordict import TensorDictBase
 from torchrl.data import Binary, Composite, Unbounded
 
 from torchnav import keys
-from torchnav.byte_kernels import rows_any, rows_where, true_cells
+from torchnav.byte_kernels import rows_differ, rows_where, true_cells
 from torchnav.categories import GOAL_CATEGORIES
 from torchnav.map_channels import OBSTACLE, PAST, category_channel
 from torchnav.nav.dilation import disk_dilation
@@ -238,7 +238,7 @@ class LocalPlanner(StatefulTransform):
         ids = torch.tensor(GOAL_CATEGORIES, device=lm.device)[goal_cat]
         cat = lm[rows, category_channel(ids)]  # uint8 0/1, as the map
         found = cat.flatten(1).amax(1) > 0
-        redo = found & rows_any(cat != self.category_cells)
+        redo = found & rows_differ(cat, self.category_cells)
         if bool(redo.any()):
             self.category_cells[redo] = cat[redo]
             self.category_goal[redo] = disk_dilation(cat[redo], self.goal_r)
@@ -263,7 +263,7 @@ class LocalPlanner(StatefulTransform):
         risky = torch.zeros(b, dtype=torch.bool, device=trav.device)
         risky[env[hit]] = True
         past_limit = d_here + self.slack + 2 * self.res > self.search_limit
-        stale = rows_any(goal != self.goal_cells) | moved | ~torch.isfinite(d_here) \
+        stale = rows_differ(goal, self.goal_cells) | moved | ~torch.isfinite(d_here) \
             | past_limit
         return stale | risky
 
@@ -301,7 +301,7 @@ class LocalPlanner(StatefulTransform):
         self._mark_collisions(pose, origin)
         here = self._cells(pose[:, None, :2], origin)[:, 0].clamp(0, m - 1)
         obstacle = disk_dilation(lm[:, OBSTACLE], self.obs_r)  # uint8 0/1: no bool pass
-        trav = (obstacle | self.collision_map).logical_not_() | (lm[:, PAST] > 0)
+        trav = (obstacle | self.collision_map).logical_not_() | lm[:, PAST].bool()
         step = torch.arange(-1, 2, device=dev)  # the agent's 3 x 3 cells, one write
         trav[torch.arange(b, device=dev)[:, None, None],
              (here[:, 0, None, None] + step[:, None]).clamp(0, m - 1),

@@ -376,10 +376,10 @@ class SemanticMap(StatefulTransform):
     def _write(self, td: TensorDictBase) -> TensorDictBase:
         local = self._local_copies.copy(self.local[:, :NUM_MAP_CHANNELS])
         if self.aug.remove_blobs:
-            obst = remove_small_blobs(local[:, OBSTACLE] > 0, self.aug.min_blob_cells)
+            obst = remove_small_blobs(local[:, OBSTACLE].bool(), self.aug.min_blob_cells)
             local[:, OBSTACLE] = obst.to(torch.uint8)
         if self.aug.fill_holes:
-            local[:, EXPLORED] = close_holes(local[:, EXPLORED] > 0, self.aug.hole_kernel).to(
+            local[:, EXPLORED] = close_holes(local[:, EXPLORED].bool(), self.aug.hole_kernel).to(
                 torch.uint8)
         td.set(keys.LOCAL_MAP, local)
         td.set(keys.MAP_ORIGIN, self.window_origin())
