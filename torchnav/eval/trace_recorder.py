@@ -14,7 +14,7 @@ from tensordict import TensorDictBase
 
 from torchnav import keys
 from torchnav.categories import GOAL_CATEGORIES
-from torchnav.map_channels import category_channel
+from torchnav.map_channels import category_channel, env_planes
 from torchnav.reset_mask import reset_mask
 from torchnav.stateful import StatefulTransform
 
@@ -65,7 +65,7 @@ class TraceRecorder(StatefulTransform):
         if keys.LOCAL_MAP in td:  # only the envs that have not seen it yet need a look
             todo = (~self.seen).nonzero()[:, 0]
             ids = torch.tensor(GOAL_CATEGORIES, device=dev)[td[keys.GOAL_CATEGORY][todo]]
-            cat = td[keys.LOCAL_MAP][todo, category_channel(ids)]
+            cat = env_planes(td[keys.LOCAL_MAP], todo, category_channel(ids))
             self.seen[todo] = cat.flatten(1).amax(1) > 0
 
     def _call(self, next_td: TensorDictBase) -> TensorDictBase:

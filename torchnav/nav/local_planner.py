@@ -42,7 +42,7 @@ from torchrl.data import Binary, Composite, Unbounded
 from torchnav import keys
 from torchnav.byte_kernels import rows_differ, rows_where, true_cells
 from torchnav.categories import GOAL_CATEGORIES
-from torchnav.map_channels import OBSTACLE, PAST, category_channel
+from torchnav.map_channels import OBSTACLE, PAST, category_channel, env_planes
 from torchnav.nav.dilation import disk_dilation
 from torchnav.nav.grid_distance import SOLVERS, distance_fields
 from torchnav.reset_mask import reset_mask
@@ -236,7 +236,7 @@ class LocalPlanner(StatefulTransform):
         b, _, m, _ = lm.shape
         rows = torch.arange(b, device=lm.device)
         ids = torch.tensor(GOAL_CATEGORIES, device=lm.device)[goal_cat]
-        cat = lm[rows, category_channel(ids)]  # uint8 0/1, as the map
+        cat = env_planes(lm, rows, category_channel(ids))  # uint8 0/1, as the map
         found = cat.flatten(1).amax(1) > 0
         redo = found & rows_differ(cat, self.category_cells)
         if bool(redo.any()):
