@@ -197,3 +197,24 @@ def test_goal_cells_are_the_dilated_category_once_mapped_else_the_goal_point():
     assert goal.dtype == torch.bool
     assert torch.equal(goal[0], disk_dilation(lm[0:1, channel] > 0, planner.goal_r)[0])
     assert goal[1].nonzero().tolist() == [[7, 8]]
+
+
+def test_an_agent_with_no_path_turns_towards_the_first_goal_cell():
+    """Unreachable goal (infinite field everywhere): head for the first goal cell in
+    row-major order (rows are y), not for a later one."""
+    from torchnav.nav.local_planner import FORWARD, LEFT, RIGHT
+
+    planner = LocalPlanner()
+    planner._ensure_state(2, 20, torch.device("cpu"))
+    planner.field.fill_(math.inf)
+    planner.goal_cells.zero_()
+    planner.goal_cells[0, 10, 16] = planner.goal_cells[0, 15, 10] = True  # ahead; left
+    planner.goal_cells[1, 4, 10] = planner.goal_cells[1, 11, 16] = True  # right; ahead
+    here = torch.tensor([[10, 10], [10, 10]])
+    pose = torch.zeros(2, 3)  # both face +x
+    action = planner._action(here, pose, torch.tensor([True, True]))
+    assert action.tolist() == [FORWARD, RIGHT]
+    planner.goal_cells[:, :5].zero_()  # env 1's first cell is now the one ahead
+    planner.goal_cells[0, 10, 16] = False
+    action = planner._action(here, pose, torch.tensor([True, True]))
+    assert action.tolist() == [LEFT, FORWARD]

@@ -344,7 +344,7 @@ class LocalPlanner(StatefulTransform):
         action = heading_action(delta, pose[:, 2], self.turn)
         unreachable = ~torch.isfinite(d_here)
         if bool(unreachable.any()):  # head for the first goal cell
-            goal_xy = self.goal_cells.flatten(1).float().argmax(1)
+            goal_xy = self.goal_cells.flatten(1).view(torch.uint8).argmax(1)  # no float copy
             fallback = torch.stack([goal_xy % m, goal_xy // m], -1) - here.flip(-1)
             action = torch.where(unreachable, heading_action(fallback.float(), pose[:, 2],
                                                              self.turn), action)
