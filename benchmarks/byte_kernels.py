@@ -3,7 +3,8 @@
     python benchmarks/byte_kernels.py                # B = 16, M = 240 and 480, 1 thread
 
 Times ``torch.where`` with a per-env mask against ``rows_where`` (a partial reset's merge
-of the (B, C, M, M) uint8 local map; the planner's (B, M, M) bool goal choice), a bool
+of the (B, C, M, M) uint8 local map; the planner's (B, M, M) bool goal choice), the
+compressed map's codes by one masked fill per layer against ``map_codes``, a bool
 row ``any`` against ``rows_any`` and ``nonzero`` against ``true_cells`` (a few changed
 cells of a (B, M, M) grid), interleaved call by call, checks each pair returns equal
 tensors, and writes ``benchmarks/results/byte_kernels.txt``.
@@ -20,6 +21,7 @@ from pathlib import Path
 import torch
 
 from torchnav.byte_kernels import rows_any, rows_where, true_cells
+from torchnav.perception.map_rgb import LAYERS, map_codes
 
 RESULTS = Path(__file__).parent / "results" / "byte_kernels.txt"
 
@@ -36,6 +38,8 @@ def cases(b: int, m: int) -> dict:
     found = ~reset
     changed = torch.rand(b, m, m, generator=g) > 0.9995
     return {
+        f"map codes (B, 20, {m}, {m})": (
+            lambda: masked_fill_codes(local), lambda: map_codes(local)),
         f"merge uint8 (B, 20, {m}, {m})": (
             lambda: torch.where(~reset[:, None, None, None], local, fresh),
             lambda: rows_where(~reset, local, fresh)),
@@ -47,6 +51,14 @@ def cases(b: int, m: int) -> dict:
         f"nonzero (B, {m}, {m}), 0.05 % set": (
             lambda: changed.nonzero(as_tuple=True), lambda: true_cells(changed)),
     }
+
+
+def masked_fill_codes(local: torch.Tensor) -> torch.Tensor:
+    """The compressed map's codes by one masked fill per layer (map_codes before 2026-12-24)."""
+    code = torch.zeros((local.shape[0], *local.shape[2:]), dtype=torch.uint8)
+    for ch, value in LAYERS:
+        code.masked_fill_(local[:, ch] > 0, value)
+    return code.long()
 
 
 def same(a, b) -> bool:

@@ -101,3 +101,29 @@ def test_chain_specs(mode):
         SemanticMap(camera=CAM, augment=mode == "standard", height_map=mode == "height"),
         MapObservation(mode)))
     check_env_specs(env)
+
+
+def test_codes_are_those_of_layer_by_layer_masked_fills():
+    """Reference: fill each layer's code where its channel is marked, lowest priority
+    first (the module doc's order), on a dense random map where layers overlap."""
+    from torchnav.perception.map_rgb import PALETTE, map_codes
+
+    g = torch.Generator().manual_seed(3)
+    rate = torch.tensor([0.3] * 4 + [0.02] * 16)[:, None, None]  # every code wins somewhere
+    local = (torch.rand(3, 20, 24, 24, generator=g) < rate).to(torch.uint8)
+    expect = torch.zeros(3, 24, 24, dtype=torch.long)
+    for ch, code in [(1, 1), (0, 2), (3, 3), (2, 4)] + [(4 + c, FIRST_CATEGORY + c)
+                                                        for c in reversed(range(16))]:
+        expect[local[:, ch] > 0] = code
+    assert len(expect.unique()) == 21
+    assert torch.equal(map_codes(local), expect)
+    assert torch.equal(map_codes(local.bool()), expect)
+    assert torch.equal(encode_map_rgb(local), PALETTE[expect].permute(0, 3, 1, 2))
+
+
+@pytest.mark.parametrize("bad, match", [(torch.float32, "uint8 or bool"), (2, "values up to 2")])
+def test_map_codes_name_a_map_that_is_not_0_1(bad, match):
+    local = _random_map()
+    local = local.to(bad) if isinstance(bad, torch.dtype) else local * bad
+    with pytest.raises(ValueError, match=f"local_map must be .*{match}"):
+        encode_map_rgb(local)

@@ -42,27 +42,50 @@ PALETTE = torch.cat([
 assert torch.unique(PALETTE, dim=0).shape[0] == NUM_CODES, "map colours must be distinct"
 
 
-def map_codes(local: torch.Tensor) -> torch.Tensor:
-    """Return (B, M, M) int64 codes of a (B, K, M, M) map (priority in the module doc).
+# Each code's layer, from the lowest priority up (the module doc's order reversed): a
+# cell takes the code of its highest-ranked marked channel, rank 0 being unexplored.
+LAYERS = [(channel.EXPLORED, FREE), (channel.OBSTACLE, OBSTACLE), (channel.PAST, PAST),
+          (channel.CURRENT, AGENT)]
+LAYERS += [(channel.FIRST_CATEGORY + c, FIRST_CATEGORY + c)
+           for c in reversed(range(NUM_SEMANTIC_CHANNELS))]
+RANK = torch.zeros(channel.FIRST_CATEGORY + NUM_SEMANTIC_CHANNELS, dtype=torch.uint8)
+for _rank, (_ch, _) in enumerate(LAYERS, 1):
+    RANK[_ch] = _rank
+CODE_OF_RANK = torch.tensor([UNEXPLORED] + [code for _, code in LAYERS])
+RGB_OF_RANK = PALETTE[CODE_OF_RANK].T.contiguous()  # (3, ranks)
 
-    Each layer, from the lowest priority up, overwrites the cells it marks, so the
-    categories go last, the highest id first (an argmax over the category channels
-    costs 5x more on a CPU).
+
+def map_ranks(local: torch.Tensor) -> torch.Tensor:
+    """Return the (B, M * M) int64 rank of each cell of a (B, K, M, M) 0/1 map: the
+    highest :data:`RANK` among its marked channels, by one product and a max over the
+    channels (20 masked fills, one per layer, cost 9x more on a CPU).
+
+    >>> local = torch.zeros(1, 20, 1, 2, dtype=torch.uint8)
+    >>> local[0, 1] = 1; local[0, 4 + 3, 0, 1] = 1  # explored; a bed cell
+    >>> CODE_OF_RANK[map_ranks(local)].tolist()
+    [[1, 8]]
     """
-    code = torch.zeros((local.shape[0], *local.shape[2:]), dtype=torch.uint8,
-                       device=local.device)
-    layers = [(channel.EXPLORED, FREE), (channel.OBSTACLE, OBSTACLE), (channel.PAST, PAST),
-              (channel.CURRENT, AGENT)]
-    layers += [(channel.FIRST_CATEGORY + c, FIRST_CATEGORY + c)
-               for c in reversed(range(NUM_SEMANTIC_CHANNELS))]
-    for ch, value in layers:
-        code.masked_fill_(local[:, ch] > 0, value)
-    return code.long()
+    if local.dtype not in (torch.uint8, torch.bool):
+        raise ValueError(f"local_map must be a uint8 or bool 0/1 map; got {local.dtype}")
+    local = local.view(torch.uint8)
+    if local.numel() and int(local.amax()) > 1:
+        raise ValueError(f"local_map must be a 0/1 map; got values up to {int(local.amax())}")
+    rank = RANK.to(local.device)[:, None, None]
+    return (local * rank).amax(1).flatten(1).long()
+
+
+def map_codes(local: torch.Tensor) -> torch.Tensor:
+    """Return (B, M, M) int64 codes of a (B, K, M, M) 0/1 map (priority in the module doc)."""
+    return CODE_OF_RANK.to(local.device).index_select(
+        0, map_ranks(local).view(-1)).view(local.shape[0], *local.shape[2:])
 
 
 def encode_map_rgb(local: torch.Tensor) -> torch.Tensor:
-    """Return the (B, 3, M, M) uint8 RGB image of a (B, K, M, M) map."""
-    return PALETTE.to(local.device)[map_codes(local)].permute(0, 3, 1, 2).contiguous()
+    """Return the (B, 3, M, M) uint8 RGB image of a (B, K, M, M) 0/1 map."""
+    rank = map_ranks(local).view(-1)
+    rgb = RGB_OF_RANK.to(local.device)
+    shape = (local.shape[0], *local.shape[2:])
+    return torch.stack([rgb[c].index_select(0, rank).view(shape) for c in range(3)], 1)
 
 
 def decode_map_rgb(rgb: torch.Tensor) -> torch.Tensor:
