@@ -4,6 +4,7 @@ import math
 
 import pytest
 import torch
+import torch.nn.functional as F
 from _frontier_bandit import bandit_batch, bandit_curve, right_probability
 from tensordict import TensorDict
 from torchvision.models import VisionTransformer, resnet18
@@ -16,7 +17,7 @@ from torchnav.policy.backbones import backbone, load_backbone_weights
 from torchnav.policy.beta import IndependentBeta
 from torchnav.policy.checkpoint import load_actor_critic, save_atomic
 from torchnav.policy.frontier_candidates import FrontierCandidates
-from torchnav.policy.map_encoder import MapEncoder
+from torchnav.policy.map_encoder import MapEncoder, max_pooled
 from torchnav.policy.ppo_update import PPOSettings, PPOUpdate
 from torchnav.policy.sigmoid_gaussian import IndependentSigmoidGaussian
 from torchnav.rewards import ObjectNavReward
@@ -453,3 +454,41 @@ def test_bandit_curve_rejects_a_gap_that_is_not_positive_and_a_zero_interval():
         bandit_curve(PPOSettings(), gap=0.0, noise=1.0, updates=1)
     with pytest.raises(ValueError, match="every=0"):
         bandit_curve(PPOSettings(), gap=1.0, noise=1.0, updates=1, every=0)
+
+
+@pytest.mark.parametrize("network", ["semexp", "resnet18"])
+def test_channels_last_trunk_computes_the_contiguous_features(network, tmp_path):
+    """The convolutional trunks run channels-last; their features and gradients are the
+    contiguous layout's up to the summation order, and a saved state dict loads into a
+    fresh trunk (whose weights stay channels-last) with the same features."""
+    torch.manual_seed(0)
+    enc = MapEncoder(network, in_channels=3, map_size=64, pool=2)
+    assert enc.backbone.state_dict()[next(iter(enc.backbone.state_dict()))].is_contiguous(
+        memory_format=torch.channels_last)
+    ref = MapEncoder(network, in_channels=3, map_size=64, pool=2)
+    ref.load_state_dict(enc.state_dict())
+    ref.memory_format = torch.contiguous_format
+    ref.backbone.to(memory_format=torch.contiguous_format)
+    obs = torch.randint(0, 256, (4, 3, 64, 64), dtype=torch.uint8)
+    args = (obs, torch.tensor([0, 5, 9, 71]), torch.tensor([0, 1, 2, 5]))
+    got, want = enc(*args), ref(*args)
+    torch.testing.assert_close(got, want, rtol=1e-3, atol=1e-4)
+    got.square().sum().backward()
+    want.square().sum().backward()
+    for (name, a), b in zip(enc.named_parameters(), ref.parameters(), strict=True):
+        scale = float(b.grad.abs().max())  # summation order: 1e-3 of the largest gradient
+        assert float((a.grad - b.grad).abs().max()) <= 1e-3 * scale + 1e-6, name
+    torch.save(enc.state_dict(), tmp_path / "enc.pt")
+    fresh = MapEncoder(network, in_channels=3, map_size=64, pool=2)
+    fresh.load_state_dict(torch.load(tmp_path / "enc.pt"))
+    assert torch.equal(fresh(*args), got)
+
+
+@pytest.mark.parametrize("pool", [2, 3, 4])
+@pytest.mark.parametrize("dtype", [torch.uint8, torch.float32])
+def test_max_pooled_is_max_pool2d(pool, dtype):
+    g = torch.Generator().manual_seed(pool)
+    maps = torch.randint(0, 256, (3, 5, 12 * pool, 12 * pool), generator=g).to(dtype)
+    want = F.max_pool2d(maps.float(), pool).to(dtype)
+    assert torch.equal(max_pooled(maps, pool), want)
+    assert max_pooled(maps, 1) is maps
