@@ -4,8 +4,11 @@ A benchmark checks out the base revision as a git worktree (:func:`base_tree`), 
 one worker per tree with ``PYTHONPATH`` set to it (:func:`interleaved`); each worker
 warms up, prints one JSON line, then runs one timed round per newline the parent
 writes to its stdin and prints its JSON line (:func:`serve_rounds`). Rounds alternate
-between the trees, so load on the machine hits both alike: the per-round ratios, their
-median and spread (:func:`ratio_summary`) are the figures to read.
+between the trees, so load on the machine hits both alike, and the order within a round
+alternates too (A B, B A, ...): on these cores the tree that runs second in a round read
+about 10 % faster in an A/B of one tree against itself. The per-round ratios, their
+median and spread (:func:`ratio_summary`) are the figures to read; use an even number
+of rounds.
 
 >>> ratio_summary([2.0, 3.0, 4.0], [1.0, 1.0, 2.0])
 '2.00 (spread 2.00..3.00)'
@@ -73,8 +76,9 @@ def interleaved(script: Path, trees: dict[str, Path], argv: Sequence[str], round
             procs[name] = _start(script, tree, argv, threads)
             warm[name] = _read(procs[name])
         got: dict[str, list[dict]] = {name: [] for name in trees}
-        for _ in range(rounds):
-            for name, proc in procs.items():
+        for r in range(rounds):
+            order = list(procs.items())
+            for name, proc in order[::-1] if r % 2 else order:
                 proc.stdin.write("\n")
                 proc.stdin.flush()
                 got[name].append(_read(proc))
