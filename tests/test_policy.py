@@ -492,3 +492,34 @@ def test_max_pooled_is_max_pool2d(pool, dtype):
     want = F.max_pool2d(maps.float(), pool).to(dtype)
     assert torch.equal(max_pooled(maps, pool), want)
     assert max_pooled(maps, 1) is maps
+
+
+def test_advantages_reuse_the_following_steps_features():
+    """A (2, 4) batch whose next observations are the following step's, except at an
+    episode's end (env 0, step 1: a reset follows) and at each row's last step: the trunk
+    runs on those 3 next observations only, and the advantages are those of running it
+    on all 8."""
+    torch.manual_seed(0)
+    spec = PolicySpec(action="discrete", **SMALL)
+    ac = ActorCritic(spec)
+    batch = _fixed_batch(spec, b=2, t=4)
+    for key in ac.trunk.in_keys:
+        batch["next", key][:, :-1] = batch[key][:, 1:]
+    batch["next", keys.MAP_RGB][0, 1] = 0  # the terminal frame, not the reset's
+    batch["next", "done"][0, 1] = batch["next", "terminated"][0, 1] = True
+    ac.act(batch)
+    upd = PPOUpdate(ac, PPOSettings())
+    seen = []
+    hook = ac.trunk.module.register_forward_hook(
+        lambda m, a, out: seen.append(a[0].shape[:-3].numel()))
+    got = upd.advantages(batch.clone())
+    hook.remove()
+    assert seen == [8, 3]
+    want = batch.clone()
+    with torch.no_grad():
+        ac.trunk(want)
+        ac.trunk(want["next"])
+        upd.gae(want)
+    torch.testing.assert_close(got["advantage"], want["advantage"], rtol=1e-5, atol=1e-6)
+    torch.testing.assert_close(got["next", keys.HIDDEN], want["next", keys.HIDDEN],
+                               rtol=1e-5, atol=1e-6)

@@ -3,7 +3,8 @@
 SemExp's settings are the defaults (:class:`PPOSettings`): Adam at 2.5e-5, clip 0.2,
 4 epochs, value coefficient 0.5, entropy 0.001, gradient norm 0.5, gamma 0.99 (GAE
 lambda 0.95). An update computes the trunk's ``hidden`` and GAE advantages without
-gradients, then runs ``epochs`` passes of shuffled minibatches through TorchRL's
+gradients (the trunk runs on the next observations only where they are not the
+following step's observation), then runs ``epochs`` passes of shuffled minibatches through TorchRL's
 ``ClipPPOLoss``; in each, the trunk is run once with gradients and both heads read it.
 The advantages run the network in eval mode, as the collection and the evaluations do
 (BatchNorm, ResNet-18's, reads its running statistics), the loss passes in train mode
@@ -117,9 +118,32 @@ class PPOUpdate:
         self.ac.eval()
         with torch.no_grad():
             self.ac.trunk(batch)
-            self.ac.trunk(batch["next"])
+            self._next_hidden(batch)
             self.gae(batch)
         return batch
+
+    def _next_hidden(self, batch: TensorDictBase) -> None:
+        """Write the trunk's ``hidden`` of ``batch["next"]``: a step's next observation is
+        the following step's observation unless the episode ended (then the following
+        one is a reset's), so the trunk runs only on the next observations that differ
+        from their successor's (each batch row's last step, the ends of episodes): in
+        eval mode a sample's features do not depend on the others in its batch."""
+        nxt = batch["next"]
+        if batch.ndim != 2 or batch.shape[1] < 2:
+            self.ac.trunk(nxt)
+            return
+        fresh = torch.ones(batch.shape, dtype=torch.bool, device=batch.device)
+        fresh[:, :-1] = False
+        for key in self.ac.trunk.in_keys:
+            a, b = nxt[key][:, :-1], batch[key][:, 1:]
+            fresh[:, :-1] |= (a != b).reshape(*a.shape[:2], -1).any(-1)
+        hidden = batch[keys.HIDDEN]
+        out = torch.empty_like(hidden)
+        out[:, :-1] = hidden[:, 1:]
+        rest = nxt[fresh]
+        self.ac.trunk(rest)
+        out[fresh] = rest[keys.HIDDEN]
+        nxt.set(keys.HIDDEN, out)
 
     def losses(self, minibatch: TensorDictBase) -> TensorDictBase:
         """Return ClipPPOLoss's output on ``minibatch`` (runs the trunk with gradients)."""
