@@ -44,7 +44,7 @@ COLLECTION = {
     "policy forward (trunk)": [("policy/map_encoder.py", "forward")],
 }
 UPDATE = {
-    "advantages (no-grad trunk on obs and next obs, GAE)": [
+    "advantages (no-grad trunk on obs and on next obs at row and episode ends, GAE)": [
         ("policy/ppo_update.py", "advantages")],
     "loss forward (trunk with grad, heads)": [("policy/ppo_update.py", "losses")],
     "backward": [("torch/_tensor.py", "backward")],
