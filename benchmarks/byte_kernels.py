@@ -14,14 +14,18 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
+import sys
 import time
 from pathlib import Path
 
 import torch
 
-from torchnav.byte_kernels import rows_any, rows_where, true_cells
-from torchnav.perception.map_rgb import LAYERS, map_codes
+sys.path.insert(0, str(Path(__file__).parent))
+from ab_trees import append_table  # noqa: E402
+from interleaved_calls import median_ms  # noqa: E402
+
+from torchnav.byte_kernels import rows_any, rows_where, true_cells  # noqa: E402
+from torchnav.perception.map_rgb import LAYERS, map_codes  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results" / "byte_kernels.txt"
 
@@ -82,20 +86,11 @@ def main() -> None:
              "|---|---|---|---|---|"]
     for m in args.sizes:
         for name, (ref, ours) in cases(args.batch, m).items():
-            times = {"ref": [], "ours": []}
-            for _ in range(args.calls):
-                for key, fn in (("ref", ref), ("ours", ours)):
-                    t0 = time.perf_counter()
-                    fn()
-                    times[key].append(time.perf_counter() - t0)
-            r, o = (statistics.median(times[k]) * 1e3 for k in ("ref", "ours"))
+            ms = median_ms({"ref": ref, "ours": ours}, args.calls)
+            r, o = ms["ref"], ms["ours"]
             equal = same(ref(), ours())
             lines.append(f"| {name} | {r:.2f} | {o:.2f} | {r / o:.1f}x | {equal} |")
-    text = "\n".join(lines)
-    print(text)
-    RESULTS.parent.mkdir(exist_ok=True)
-    with RESULTS.open("a") as f:
-        f.write(text + "\n\n")
+    print(append_table(RESULTS, lines))
 
 
 if __name__ == "__main__":

@@ -18,14 +18,18 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
+import sys
 import time
 from pathlib import Path
 
 import torch
 import torch.nn.functional as F
 
-from torchnav.policy.map_encoder import MapEncoder
+sys.path.insert(0, str(Path(__file__).parent))
+from ab_trees import append_table  # noqa: E402
+from interleaved_calls import median_ms  # noqa: E402
+
+from torchnav.policy.map_encoder import MapEncoder  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results" / "policy_trunk.txt"
 
@@ -95,23 +99,14 @@ def main() -> None:
                 x = inputs(batch, channels)
                 ref = fn(variants["before"], x)
                 diff = max(float((fn(f, x) - ref).abs().max()) for f in variants.values())
-                times = {k: [] for k in variants}
-                for _ in range(args.rounds):
-                    for key, f in variants.items():
-                        t0 = time.perf_counter()
-                        fn(f, x)
-                        times[key].append(time.perf_counter() - t0)
-                ms = {k: statistics.median(v) * 1e3 for k, v in times.items()}
+                ms = median_ms({k: lambda f=f, fn=fn, x=x: fn(f, x) for k, f in variants.items()},
+                               args.rounds)
                 lines.append(f"| {network} | {channels} | {call} | {ms['before']:.0f} | "
                              f"{ms['pooled']:.0f} | {ms['as built']:.0f} | "
                              f"{ms['before'] / ms['pooled']:.2f}x | "
                              f"{ms['before'] / ms['as built']:.2f}x | {diff:.1e} |")
                 print(lines[-1], flush=True)
-    text = "\n".join(lines)
-    print(text)
-    RESULTS.parent.mkdir(exist_ok=True)
-    with RESULTS.open("a") as f:
-        f.write(text + "\n\n")
+    print(append_table(RESULTS, lines))
 
 
 if __name__ == "__main__":
