@@ -8,7 +8,7 @@ of the orientation bin (72) and of the goal category (6), as in SemExp, then two
 
 The convolutional backbones (ResNet-18, SemExp's CNN) hold their weights and take the
 pooled map in channels-last layout, in which oneDNN's CPU convolutions run faster,
-forward and backward (``benchmarks/channels_last.py``); the values are the same up to
+forward and backward (``benchmarks/policy_trunk.py``); the values are the same up to
 the summation order.
 """
 
