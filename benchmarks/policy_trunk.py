@@ -39,7 +39,6 @@ def contiguous_twin(enc: MapEncoder, network: str) -> MapEncoder:
     twin = MapEncoder(network, enc.in_channels, enc.map_size, enc.pool)
     twin.load_state_dict(enc.state_dict())
     twin.memory_format = torch.contiguous_format
-    twin.backbone.to(memory_format=torch.contiguous_format)
     return twin
 
 

@@ -458,17 +458,15 @@ def test_bandit_curve_rejects_a_gap_that_is_not_positive_and_a_zero_interval():
 
 @pytest.mark.parametrize("network", ["semexp", "resnet18"])
 def test_channels_last_trunk_computes_the_contiguous_features(network, tmp_path):
-    """The convolutional trunks run channels-last; their features and gradients are the
-    contiguous layout's up to the summation order, and a saved state dict loads into a
-    fresh trunk (whose weights stay channels-last) with the same features."""
+    """The convolutional trunks run channels-last on contiguous weights; their features
+    and gradients are the contiguous layout's up to the summation order, and a saved
+    state dict loads into a fresh trunk with the same features."""
     torch.manual_seed(0)
     enc = MapEncoder(network, in_channels=3, map_size=64, pool=2)
-    assert enc.backbone.state_dict()[next(iter(enc.backbone.state_dict()))].is_contiguous(
-        memory_format=torch.channels_last)
+    assert all(p.is_contiguous() for p in enc.parameters())  # torch.distributed sends them
     ref = MapEncoder(network, in_channels=3, map_size=64, pool=2)
     ref.load_state_dict(enc.state_dict())
     ref.memory_format = torch.contiguous_format
-    ref.backbone.to(memory_format=torch.contiguous_format)
     obs = torch.randint(0, 256, (4, 3, 64, 64), dtype=torch.uint8)
     args = (obs, torch.tensor([0, 5, 9, 71]), torch.tensor([0, 1, 2, 5]))
     got, want = enc(*args), ref(*args)

@@ -6,8 +6,9 @@ scaling), run through the backbone, and its features are joined with 8-wide embe
 of the orientation bin (72) and of the goal category (6), as in SemExp, then two
 ``hidden``-wide ReLU layers (256 by default).
 
-The convolutional backbones (ResNet-18, SemExp's CNN) hold their weights and take the
-pooled map in channels-last layout, in which oneDNN's CPU convolutions run faster,
+The convolutional backbones (ResNet-18, SemExp's CNN) take the pooled map in
+channels-last layout (their weights stay contiguous), in which oneDNN's CPU convolutions
+run faster,
 forward and backward (``benchmarks/policy_trunk.py``); the values are the same up to
 the summation order.
 """
@@ -72,9 +73,10 @@ class MapEncoder(nn.Module):
                                         **backbone_options)
         if weights:
             load_backbone_weights(self.backbone, weights)
+        # the input alone goes channels-last: contiguous weights keep torch.distributed's
+        # weight sync (the Ray collector's) working; convolutions follow their input
         self.memory_format = torch.channels_last if network in CONVOLUTIONAL \
             else torch.contiguous_format
-        self.backbone.to(memory_format=self.memory_format)
         self.orientation = nn.Embedding(NUM_ORIENTATIONS, 8)
         self.goal = nn.Embedding(len(GOAL_CATEGORIES), 8)
         self.mlp = nn.Sequential(nn.Linear(width + 16, hidden), nn.ReLU(),
